@@ -1,0 +1,70 @@
+//! The fused detection front end: median → negate → threshold in one pass.
+//!
+//! `255 - median(window) >= bright` holds exactly when the median is below
+//! `t = 256 - bright`, which holds exactly when more than half of the k×k
+//! window is below `t`. So the binary "bright" image is a majority vote over
+//! the thresholded input, computed from running column counts and a prefix sum
+//! along each row; the median itself is never formed.
+
+use crate::frame::same_size;
+use crate::median::{check_kernel, MAX_KERNEL};
+use crate::{Error, Frame, FrameMut};
+
+/// `u32` scratch [`majority`] needs for frames up to `width` pixels wide.
+pub const fn scratch_len(width: usize) -> usize {
+    2 * width + 2 * (MAX_KERNEL / 2) + 1
+}
+
+/// Writes 1 where `255 - median_k(src) >= bright`, else 0, into `dst` (same size).
+///
+/// Border replicate, as [`crate::median()`]. Cost per pixel: about 6 integer ops
+/// whatever `k`. `sums` must hold [`scratch_len`]`(width)` values.
+pub fn majority(
+    src: &Frame<'_>,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    bright: u8,
+    sums: &mut [u32],
+) -> Result<(), Error> {
+    check_kernel(k)?;
+    same_size(src, dst)?;
+    let w = src.width();
+    let r = k / 2;
+    let needed = 2 * w + 2 * r + 1;
+    if sums.len() < needed {
+        return Err(Error::ScratchTooSmall { needed, got: sums.len() });
+    }
+    let (column, rest) = sums.split_at_mut(w);
+    let prefix = &mut rest[..w + 2 * r + 1];
+    let t = 256 - bright as u32;
+    let dark = |v: u8| u32::from((v as u32) < t);
+    let votes = ((k * k + 1) / 2) as u32;
+    let ri = r as isize;
+    column.fill(0);
+    for dy in -ri..=ri {
+        for (c, &v) in column.iter_mut().zip(src.row_clamped(dy)) {
+            *c += dark(v);
+        }
+    }
+    for y in 0..src.height() {
+        let yi = y as isize;
+        if y > 0 {
+            let (out, inp) = (src.row_clamped(yi - ri - 1), src.row_clamped(yi + ri));
+            for ((c, &o), &i) in column.iter_mut().zip(out).zip(inp) {
+                *c = *c + dark(i) - dark(o);
+            }
+        }
+        // prefix[i] = sum of the padded column counts before padded index i.
+        let mut acc = 0;
+        prefix[0] = 0;
+        for (i, p) in prefix[1..].iter_mut().enumerate() {
+            acc += column[i.saturating_sub(r).min(w - 1)];
+            *p = acc;
+        }
+        let (lower, upper) = (&prefix[..w], &prefix[k..k + w]);
+        for ((d, &hi), &lo) in dst.row_mut(y).iter_mut().zip(upper).zip(lower) {
+            *d = u8::from(hi - lo >= votes);
+        }
+    }
+    Ok(())
+}

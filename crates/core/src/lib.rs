@@ -1,0 +1,43 @@
+//! # homing-core
+//!
+//! The image processing of the homing tracker, `#![no_std]` and allocation-free:
+//! every routine reads borrowed frames ([`Frame`]), writes into borrowed frames
+//! ([`FrameMut`]) and takes caller-provided scratch, returning [`Error`] instead
+//! of panicking on bad arguments.
+//!
+//! Per frame: [`to_gray`] → [`median()`] → [`negate`] → threshold → [`scan()`],
+//! or the fused equivalent [`majority`] → [`scan()`] that the [`Detector`] runs.
+//!
+//! | module | what it does |
+//! |---|---|
+//! | [`frame`] | checked views over caller memory |
+//! | [`gray`] | RGB/BGR/RGBA/YUYV/UYVY to 8-bit luma |
+//! | [`median`] | k×k median, border replicate, OpenCV-identical |
+//! | [`negate`] | `255 - x`, and thresholding |
+//! | [`fused`] | median → negate → threshold in one pass |
+//! | [`mask`] | object masks: boxes and span-encoded shapes |
+//! | [`scan`] | the correlation scan, centroid and bounding box |
+//! | [`detect`] | the per-frame detector over borrowed storage |
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod detect;
+mod error;
+pub mod frame;
+pub mod fused;
+pub mod gray;
+pub mod mask;
+pub mod median;
+pub mod negate;
+pub mod scan;
+
+pub use detect::{Config, Detector};
+pub use error::Error;
+pub use frame::{Frame, FrameMut};
+pub use fused::majority;
+pub use gray::{to_gray, PackedFrame, PixelFormat};
+pub use mask::{Mask, Rect, Span};
+pub use median::median;
+pub use negate::{negate, negate_in_place, threshold};
+pub use scan::{scan, Detection, Mode, Target};

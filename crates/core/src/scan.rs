@@ -1,0 +1,226 @@
+//! The correlation scan: where does the object window hold the most bright pixels?
+//!
+//! At every window position (top-left corner in raster order) the scan counts
+//! the pixels `>= bright` under the target. A box target is counted in O(1) per
+//! position from running column counts over the window height and a prefix sum
+//! along the row (O(width) memory). A mask target uses the same box count of the
+//! mask's bounding box as an upper bound and counts its row spans only where
+//! that bound could still win.
+
+use crate::mask::{Mask, Rect};
+use crate::{Error, Frame};
+
+/// Which window position the scan reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// The paper's rule: the first position in raster order whose count exceeds `min_count`.
+    First,
+    /// The position with the highest count above `min_count` (ties: first in raster order).
+    #[default]
+    Best,
+}
+
+/// What the scan looks for.
+#[derive(Debug, Clone, Copy)]
+pub enum Target<'m> {
+    /// A solid `width`×`height` box.
+    Box {
+        /// Window width in pixels.
+        width: usize,
+        /// Window height in pixels.
+        height: usize,
+    },
+    /// An arbitrary binary mask; the window is the mask image.
+    Mask(&'m Mask<'m>),
+}
+
+impl Target<'_> {
+    /// Window width × height in pixels.
+    pub fn size(&self) -> (usize, usize) {
+        match self {
+            Target::Box { width, height } => (*width, *height),
+            Target::Mask(m) => (m.width(), m.height()),
+        }
+    }
+
+    /// The part of the window that can hold counted pixels.
+    fn bounds(&self) -> Rect {
+        match self {
+            Target::Box { width, height } => Rect { x: 0, y: 0, width: *width, height: *height },
+            Target::Mask(m) => m.bbox(),
+        }
+    }
+}
+
+/// A found object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    /// The window: top-left corner and size in pixels.
+    pub window: Rect,
+    /// Bright pixels under the target (the correlation).
+    pub count: u32,
+    /// Centroid column of those pixels (pixel centres are at integers).
+    pub centroid_x: f32,
+    /// Centroid row of those pixels (pixel centres are at integers).
+    pub centroid_y: f32,
+    /// Bounding box of those pixels, in frame coordinates.
+    pub bbox: Rect,
+}
+
+/// `u32` scratch [`scan`] needs for frames up to `width` pixels wide.
+pub const fn scratch_len(width: usize) -> usize {
+    2 * width + 1
+}
+
+/// Scans `frame` for `target`; `Ok(None)` when no position beats `min_count`.
+///
+/// Cost per position: about 4 ops for a box (plus 2 per pixel per row for the
+/// column counts); for a mask, the same bound plus one op per mask pixel where
+/// the bound passes. `sums` must hold [`scratch_len`]`(width)` values.
+pub fn scan(
+    frame: &Frame<'_>,
+    bright: u8,
+    target: &Target<'_>,
+    min_count: u32,
+    mode: Mode,
+    sums: &mut [u32],
+) -> Result<Option<Detection>, Error> {
+    let (fw, fh) = (frame.width(), frame.height());
+    let (ww, wh) = target.size();
+    if ww == 0 || wh == 0 {
+        return Err(Error::EmptyWindow);
+    }
+    if ww > fw || wh > fh {
+        return Err(Error::WindowTooLarge { window: (ww, wh), frame: (fw, fh) });
+    }
+    let needed = scratch_len(fw);
+    if sums.len() < needed {
+        return Err(Error::ScratchTooSmall { needed, got: sums.len() });
+    }
+    let (column, rest) = sums.split_at_mut(fw);
+    let prefix = &mut rest[..fw + 1];
+    let b = target.bounds();
+    let lit = |v: u8| u32::from(v >= bright);
+    column.fill(0);
+    for y in b.y..b.y + b.height {
+        for (c, &v) in column.iter_mut().zip(frame.row(y)) {
+            *c += lit(v);
+        }
+    }
+    let mut best = min_count;
+    let mut found = None;
+    'rows: for y in 0..=fh - wh {
+        if y > 0 {
+            let (out, inp) = (frame.row(y + b.y - 1), frame.row(y + b.y + b.height - 1));
+            for ((c, &o), &i) in column.iter_mut().zip(out).zip(inp) {
+                *c = *c + lit(i) - lit(o);
+            }
+        }
+        let mut acc = 0;
+        prefix[0] = 0;
+        for (p, &c) in prefix[1..].iter_mut().zip(column.iter()) {
+            acc += c;
+            *p = acc;
+        }
+        for x in 0..=fw - ww {
+            let bound = prefix[x + b.x + b.width] - prefix[x + b.x];
+            if bound <= best {
+                continue;
+            }
+            let count = match target {
+                Target::Box { .. } => bound,
+                Target::Mask(m) => count_mask(frame, bright, m, x, y),
+            };
+            if count > best {
+                best = count;
+                found = Some((x, y));
+                if mode == Mode::First {
+                    break 'rows;
+                }
+            }
+        }
+    }
+    Ok(found.map(|(x, y)| describe(frame, bright, target, x, y, best)))
+}
+
+/// Bright pixels under `mask` placed with its top-left corner at (`x`, `y`).
+fn count_mask(frame: &Frame<'_>, bright: u8, mask: &Mask<'_>, x: usize, y: usize) -> u32 {
+    mask.spans()
+        .iter()
+        .map(|s| {
+            let row = &frame.row(y + s.y)[x + s.x0..x + s.x1];
+            row.iter().map(|&v| u32::from(v >= bright)).sum::<u32>()
+        })
+        .sum()
+}
+
+/// Centroid and bounding box of the counted pixels of the window at (`x`, `y`).
+fn describe(
+    frame: &Frame<'_>,
+    bright: u8,
+    target: &Target<'_>,
+    x: usize,
+    y: usize,
+    count: u32,
+) -> Detection {
+    let (ww, wh) = target.size();
+    let mut m = Moments::default();
+    match target {
+        Target::Box { .. } => {
+            for dy in 0..wh {
+                m.add_run(frame.row(y + dy), bright, x, x + ww, y + dy);
+            }
+        }
+        Target::Mask(mask) => {
+            for s in mask.spans() {
+                m.add_run(frame.row(y + s.y), bright, x + s.x0, x + s.x1, y + s.y);
+            }
+        }
+    }
+    let n = m.n.max(1) as f64;
+    Detection {
+        window: Rect { x, y, width: ww, height: wh },
+        count,
+        centroid_x: (m.sx as f64 / n) as f32,
+        centroid_y: (m.sy as f64 / n) as f32,
+        bbox: Rect {
+            x: m.x_min,
+            y: m.y_min,
+            width: m.x_max + 1 - m.x_min,
+            height: m.y_max + 1 - m.y_min,
+        },
+    }
+}
+
+/// First moments and extent of a set of pixels.
+struct Moments {
+    n: u64,
+    sx: u64,
+    sy: u64,
+    x_min: usize,
+    x_max: usize,
+    y_min: usize,
+    y_max: usize,
+}
+
+impl Default for Moments {
+    fn default() -> Self {
+        Moments { n: 0, sx: 0, sy: 0, x_min: usize::MAX, x_max: 0, y_min: usize::MAX, y_max: 0 }
+    }
+}
+
+impl Moments {
+    /// Adds the pixels `>= bright` of `row[x0..x1]`, which is frame row `y`.
+    fn add_run(&mut self, row: &[u8], bright: u8, x0: usize, x1: usize, y: usize) {
+        for (x, _) in row[x0..x1].iter().enumerate().filter(|(_, &v)| v >= bright) {
+            let x = x0 + x;
+            self.n += 1;
+            self.sx += x as u64;
+            self.sy += y as u64;
+            self.x_min = self.x_min.min(x);
+            self.x_max = self.x_max.max(x);
+            self.y_min = self.y_min.min(y);
+            self.y_max = self.y_max.max(y);
+        }
+    }
+}

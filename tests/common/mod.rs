@@ -1,0 +1,52 @@
+//! Helpers shared by the integration tests: random test images as proptest strategies.
+
+use proptest::prelude::*;
+use reference::{Gray, Rng};
+
+/// The kinds of frame every routine is tried on.
+#[derive(Debug, Clone, Copy)]
+pub enum Kind {
+    Noise,
+    AllBlack,
+    AllWhite,
+    Checker,
+    SaltPepper,
+    Levels,
+}
+
+/// A `width`×`height` image of `kind`, reproducible from `seed`.
+pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
+    let mut rng = Rng::new(seed);
+    let data = (0..width * height)
+        .map(|i| {
+            let (x, y) = (i % width, i / width);
+            match kind {
+                Kind::Noise => rng.below(256) as u8,
+                Kind::AllBlack => 0,
+                Kind::AllWhite => 255,
+                Kind::Checker => if (x + y) % 2 == 0 { 0 } else { 255 },
+                Kind::SaltPepper => match rng.below(10) {
+                    0 => 0,
+                    1 => 255,
+                    _ => 120,
+                },
+                Kind::Levels => [0, 64, 128, 129, 255][rng.below(5) as usize],
+            }
+        })
+        .collect();
+    Gray { width, height, data }
+}
+
+/// Images 1..=`max` on each side of every kind, with a row padding of 0..=5 bytes.
+pub fn images(max: usize) -> impl Strategy<Value = (Gray, usize)> {
+    let kind = prop_oneof![
+        4 => Just(Kind::Noise),
+        1 => Just(Kind::AllBlack),
+        1 => Just(Kind::AllWhite),
+        1 => Just(Kind::Checker),
+        2 => Just(Kind::SaltPepper),
+        2 => Just(Kind::Levels),
+    ];
+    (1..=max, 1..=max, kind, any::<u64>(), 0usize..=5)
+        .prop_map(|(w, h, kind, seed, pad)| (make(w, h, kind, seed), pad))
+}

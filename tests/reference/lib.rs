@@ -1,0 +1,179 @@
+//! Naive, obviously-correct reference implementations of the core routines and
+//! test-image generators, shared by the integration tests and the benches.
+//! Everything here is slow on purpose: it follows the definitions literally.
+
+/// A packed gray image owned by the tests.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Gray {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// `width * height` bytes, row-major.
+    pub data: Vec<u8>,
+}
+
+impl Gray {
+    /// Pixel (x, y) with both coordinates clamped into the image.
+    pub fn clamped(&self, x: isize, y: isize) -> u8 {
+        let x = x.clamp(0, self.width as isize - 1) as usize;
+        let y = y.clamp(0, self.height as isize - 1) as usize;
+        self.data[y * self.width + x]
+    }
+
+    /// A copy of the image with rows `stride` bytes apart, padding filled with `fill`.
+    pub fn strided(&self, stride: usize, fill: u8) -> Vec<u8> {
+        let mut out = vec![fill; stride * self.height];
+        for y in 0..self.height {
+            out[y * stride..y * stride + self.width]
+                .copy_from_slice(&self.data[y * self.width..(y + 1) * self.width]);
+        }
+        out
+    }
+}
+
+/// Median of the clamped k×k window at every pixel: sort the window, take the middle.
+pub fn median(img: &Gray, k: usize) -> Gray {
+    let r = (k / 2) as isize;
+    let mut data = Vec::with_capacity(img.data.len());
+    let mut window = Vec::with_capacity(k * k);
+    for y in 0..img.height as isize {
+        for x in 0..img.width as isize {
+            window.clear();
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    window.push(img.clamped(x + dx, y + dy));
+                }
+            }
+            window.sort_unstable();
+            data.push(window[window.len() / 2]);
+        }
+    }
+    Gray { width: img.width, height: img.height, data }
+}
+
+/// `255 - x` at every pixel.
+pub fn negate(img: &Gray) -> Gray {
+    Gray { data: img.data.iter().map(|v| 255 - v).collect(), ..img.clone() }
+}
+
+/// 1 where the pixel is `>= t`, else 0.
+pub fn threshold(img: &Gray, t: u8) -> Gray {
+    Gray { data: img.data.iter().map(|&v| u8::from(v >= t)).collect(), ..img.clone() }
+}
+
+/// What the brute-force scan found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Found {
+    /// Window top-left column.
+    pub x: usize,
+    /// Window top-left row.
+    pub y: usize,
+    /// Bright pixels under the mask.
+    pub count: u32,
+    /// Mean column of those pixels.
+    pub centroid_x: f64,
+    /// Mean row of those pixels.
+    pub centroid_y: f64,
+    /// (x_min, y_min, x_max, y_max) of those pixels, inclusive.
+    pub bbox: (usize, usize, usize, usize),
+}
+
+/// Brute-force scan: count `>= bright` pixels under `mask` (mw×mh, true = set) at
+/// every position in raster order; `first` stops at the first count above
+/// `min_count`, otherwise the highest count wins (ties: first).
+pub fn scan(
+    img: &Gray,
+    bright: u8,
+    mask: &[bool],
+    mw: usize,
+    mh: usize,
+    min_count: u32,
+    first: bool,
+) -> Option<Found> {
+    let mut best: Option<Found> = None;
+    for y in 0..=img.height - mh {
+        for x in 0..=img.width - mw {
+            let mut pts = Vec::new();
+            for my in 0..mh {
+                for mx in 0..mw {
+                    if mask[my * mw + mx] && img.data[(y + my) * img.width + x + mx] >= bright {
+                        pts.push((x + mx, y + my));
+                    }
+                }
+            }
+            let count = pts.len() as u32;
+            let beats = best.as_ref().map_or(min_count, |b| b.count);
+            if count > beats {
+                let n = count as f64;
+                best = Some(Found {
+                    x,
+                    y,
+                    count,
+                    centroid_x: pts.iter().map(|p| p.0 as f64).sum::<f64>() / n,
+                    centroid_y: pts.iter().map(|p| p.1 as f64).sum::<f64>() / n,
+                    bbox: (
+                        pts.iter().map(|p| p.0).min().unwrap(),
+                        pts.iter().map(|p| p.1).min().unwrap(),
+                        pts.iter().map(|p| p.0).max().unwrap(),
+                        pts.iter().map(|p| p.1).max().unwrap(),
+                    ),
+                });
+                if first {
+                    return best;
+                }
+            }
+        }
+    }
+    best
+}
+
+/// A deterministic pseudo-random generator (xorshift64*), so scenes are reproducible.
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a non-zero seed.
+    pub fn new(seed: u64) -> Self {
+        Rng(seed.max(1))
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// A uniform value in `0..n`.
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next_u64() % n
+    }
+}
+
+/// A dark disc of radius `radius` at (`cx`, `cy`) on a bright background with
+/// `noise` percent salt-and-pepper and a few small dark distractors.
+pub fn scene(width: usize, height: usize, cx: f64, cy: f64, radius: f64, noise: u64, seed: u64) -> Gray {
+    let mut rng = Rng::new(seed);
+    let mut data = vec![0u8; width * height];
+    let blobs: Vec<(f64, f64)> = (0..6)
+        .map(|_| (rng.below(width as u64) as f64, rng.below(height as u64) as f64))
+        .collect();
+    for y in 0..height {
+        for x in 0..width {
+            let (fx, fy) = (x as f64, y as f64);
+            let inside = (fx - cx).powi(2) + (fy - cy).powi(2) <= radius * radius;
+            let distractor = blobs.iter().any(|(bx, by)| (fx - bx).abs() <= 1.0 && (fy - by).abs() <= 1.0);
+            let base = if inside || distractor { 30 + rng.below(20) } else { 200 + rng.below(40) };
+            let roll = rng.below(100);
+            data[y * width + x] = if roll < noise / 2 {
+                0
+            } else if roll < noise {
+                255
+            } else {
+                base as u8
+            };
+        }
+    }
+    Gray { width, height, data }
+}
