@@ -1,1 +1,115 @@
-fn main(){}
+//! Per-stage cost of the frame pipeline at 640×480 on the synthetic scene, with
+//! `imageproc`'s median and the naive reference as baselines in the same run.
+//!
+//!     cargo bench --bench frame
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use homing_capture::synthetic::Scene;
+use homing_core::{
+    majority, median, negate, scan, to_gray, Config, Detector, Frame, FrameMut, Mask, Mode,
+    PackedFrame, PixelFormat, Span, Target,
+};
+use std::hint::black_box;
+
+const W: usize = 640;
+const H: usize = 480;
+
+fn scene() -> Vec<u8> {
+    let mut buf = vec![0u8; W * H];
+    Scene::default().render(&mut FrameMut::packed(&mut buf, W, H).unwrap());
+    buf
+}
+
+fn disc(size: usize) -> Vec<u8> {
+    let c = (size / 2) as isize;
+    (0..size * size)
+        .map(|i| {
+            let (x, y) = ((i % size) as isize - c, (i / size) as isize - c);
+            if x * x + y * y <= c * c { 255 } else { 0 }
+        })
+        .collect()
+}
+
+fn stages(c: &mut Criterion) {
+    let gray = scene();
+    let frame = Frame::packed(&gray, W, H).unwrap();
+    let rgb: Vec<u8> = gray.iter().flat_map(|&v| [v, v / 2, 255 - v]).collect();
+    let mut out = vec![0u8; W * H];
+
+    c.bench_function("gray/rgb24", |b| {
+        let src = PackedFrame::new(&rgb, W, H, 3 * W, PixelFormat::Rgb24).unwrap();
+        b.iter(|| to_gray(&src, &mut FrameMut::packed(&mut out, W, H).unwrap()).unwrap())
+    });
+    c.bench_function("negate", |b| {
+        b.iter(|| negate(&frame, &mut FrameMut::packed(&mut out, W, H).unwrap()).unwrap())
+    });
+
+    let mut group = c.benchmark_group("median");
+    group.sample_size(20);
+    let img = image::GrayImage::from_raw(W as u32, H as u32, gray.clone()).unwrap();
+    for k in [3usize, 5, 7, 11, 15, 21, 31] {
+        let mut scratch = vec![0u8; homing_core::median::scratch_len(W, k)];
+        group.bench_with_input(BenchmarkId::new("homing", k), &k, |b, &k| {
+            b.iter(|| {
+                let mut dst = FrameMut::packed(&mut out, W, H).unwrap();
+                median(&frame, &mut dst, k, &mut scratch).unwrap()
+            })
+        });
+        let r = (k / 2) as u32;
+        group.bench_with_input(BenchmarkId::new("imageproc", k), &k, |b, _| {
+            b.iter(|| black_box(imageproc::filter::median_filter(&img, r, r)))
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("median-naive");
+    group.sample_size(10);
+    let reference_img = reference::Gray { width: W, height: H, data: gray.clone() };
+    for k in [3usize, 11] {
+        group.bench_with_input(BenchmarkId::new("reference", k), &k, |b, &k| {
+            b.iter(|| black_box(reference::median(&reference_img, k)))
+        });
+    }
+    group.finish();
+
+    let mut binary = vec![0u8; W * H];
+    let mut sums = vec![0u32; Detector::sums_len(W)];
+    majority(&frame, &mut FrameMut::packed(&mut binary, W, H).unwrap(), 11, 160, &mut sums).unwrap();
+    let bin = Frame::packed(&binary, W, H).unwrap();
+    let disc_img = disc(41);
+    let disc_frame = Frame::packed(&disc_img, 41, 41).unwrap();
+    let mut spans = vec![Span::default(); Mask::spans_needed(&disc_frame)];
+    let mask = Mask::from_frame(&disc_frame, &mut spans).unwrap();
+    c.bench_function("scan/box41", |b| {
+        let t = Target::Box { width: 41, height: 41 };
+        b.iter(|| black_box(scan(&bin, 1, &t, 0, Mode::Best, &mut sums).unwrap()))
+    });
+    c.bench_function("scan/disc41", |b| {
+        let t = Target::Mask(&mask);
+        b.iter(|| black_box(scan(&bin, 1, &t, 0, Mode::Best, &mut sums).unwrap()))
+    });
+
+    let mut det_bin = vec![0u8; Detector::binary_len(W, H)];
+    let mut det_sums = vec![0u32; Detector::sums_len(W)];
+    let mut det = Detector::new(&mut det_bin, &mut det_sums, W, H).unwrap();
+    let config = Config { median: 11, bright: 160, min_count: 400, mode: Mode::Best };
+    let target = Target::Box { width: 41, height: 41 };
+    c.bench_function("detect/fused-k11", |b| {
+        b.iter(|| black_box(det.detect(&frame, &config, &target).unwrap()))
+    });
+    c.bench_function("frame/rgb24-k11", |b| {
+        let src = PackedFrame::new(&rgb, W, H, 3 * W, PixelFormat::Rgb24).unwrap();
+        b.iter(|| {
+            to_gray(&src, &mut FrameMut::packed(&mut out, W, H).unwrap()).unwrap();
+            let g = Frame::packed(&out, W, H).unwrap();
+            black_box(det.detect(&g, &config, &target).unwrap())
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = stages
+}
+criterion_main!(benches);

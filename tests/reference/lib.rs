@@ -1,5 +1,5 @@
 //! Naive, obviously-correct reference implementations of the core routines and
-//! test-image generators, shared by the integration tests and the benches.
+//! the generator of random test images, shared by the integration tests and the benches.
 //! Everything here is slow on purpose: it follows the definitions literally.
 
 /// A packed gray image owned by the tests.
@@ -128,52 +128,5 @@ pub fn scan(
     best
 }
 
-/// A deterministic pseudo-random generator (xorshift64*), so scenes are reproducible.
-pub struct Rng(u64);
-
-impl Rng {
-    /// A generator from a non-zero seed.
-    pub fn new(seed: u64) -> Self {
-        Rng(seed.max(1))
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    /// A uniform value in `0..n`.
-    pub fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
-    }
-}
-
-/// A dark disc of radius `radius` at (`cx`, `cy`) on a bright background with
-/// `noise` percent salt-and-pepper and a few small dark distractors.
-pub fn scene(width: usize, height: usize, cx: f64, cy: f64, radius: f64, noise: u64, seed: u64) -> Gray {
-    let mut rng = Rng::new(seed);
-    let mut data = vec![0u8; width * height];
-    let blobs: Vec<(f64, f64)> = (0..6)
-        .map(|_| (rng.below(width as u64) as f64, rng.below(height as u64) as f64))
-        .collect();
-    for y in 0..height {
-        for x in 0..width {
-            let (fx, fy) = (x as f64, y as f64);
-            let inside = (fx - cx).powi(2) + (fy - cy).powi(2) <= radius * radius;
-            let distractor = blobs.iter().any(|(bx, by)| (fx - bx).abs() <= 1.0 && (fy - by).abs() <= 1.0);
-            let base = if inside || distractor { 30 + rng.below(20) } else { 200 + rng.below(40) };
-            let roll = rng.below(100);
-            data[y * width + x] = if roll < noise / 2 {
-                0
-            } else if roll < noise {
-                255
-            } else {
-                base as u8
-            };
-        }
-    }
-    Gray { width, height, data }
-}
+/// The deterministic generator the test images are made with.
+pub use homing_capture::synthetic::Rng;
