@@ -1,1 +1,28 @@
-fn main(){}
+//! The `homing` binary: a thin shell over the library crates.
+
+mod annotate;
+mod args;
+mod bench;
+mod detect;
+mod error;
+mod filter;
+mod load;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    let result = match cli.command {
+        args::Command::Filter(a) => filter::run(&a),
+        args::Command::Detect(a) => detect::run(&a),
+        args::Command::Bench(a) => bench::run(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("homing: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
