@@ -25,7 +25,11 @@ fn disc(size: usize) -> Vec<u8> {
     (0..size * size)
         .map(|i| {
             let (x, y) = ((i % size) as isize - c, (i / size) as isize - c);
-            if x * x + y * y <= c * c { 255 } else { 0 }
+            if x * x + y * y <= c * c {
+                255
+            } else {
+                0
+            }
         })
         .collect()
 }
@@ -64,7 +68,11 @@ fn stages(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("median-naive");
     group.sample_size(10);
-    let reference_img = reference::Gray { width: W, height: H, data: gray.clone() };
+    let reference_img = reference::Gray {
+        width: W,
+        height: H,
+        data: gray.clone(),
+    };
     for k in [3usize, 11] {
         group.bench_with_input(BenchmarkId::new("reference", k), &k, |b, &k| {
             b.iter(|| black_box(reference::median(&reference_img, k)))
@@ -74,14 +82,24 @@ fn stages(c: &mut Criterion) {
 
     let mut binary = vec![0u8; W * H];
     let mut sums = vec![0u32; Detector::sums_len(W)];
-    majority(&frame, &mut FrameMut::packed(&mut binary, W, H).unwrap(), 11, 160, &mut sums).unwrap();
+    majority(
+        &frame,
+        &mut FrameMut::packed(&mut binary, W, H).unwrap(),
+        11,
+        160,
+        &mut sums,
+    )
+    .unwrap();
     let bin = Frame::packed(&binary, W, H).unwrap();
     let disc_img = disc(41);
     let disc_frame = Frame::packed(&disc_img, 41, 41).unwrap();
     let mut spans = vec![Span::default(); Mask::spans_needed(&disc_frame)];
     let mask = Mask::from_frame(&disc_frame, &mut spans).unwrap();
     c.bench_function("scan/box41", |b| {
-        let t = Target::Box { width: 41, height: 41 };
+        let t = Target::Box {
+            width: 41,
+            height: 41,
+        };
         b.iter(|| black_box(scan(&bin, 1, &t, 0, Mode::Best, &mut sums).unwrap()))
     });
     c.bench_function("scan/disc41", |b| {
@@ -92,8 +110,16 @@ fn stages(c: &mut Criterion) {
     let mut det_bin = vec![0u8; Detector::binary_len(W, H)];
     let mut det_sums = vec![0u32; Detector::sums_len(W)];
     let mut det = Detector::new(&mut det_bin, &mut det_sums, W, H).unwrap();
-    let config = Config { median: 11, bright: 160, min_count: 400, mode: Mode::Best };
-    let target = Target::Box { width: 41, height: 41 };
+    let config = Config {
+        median: 11,
+        bright: 160,
+        min_count: 400,
+        mode: Mode::Best,
+    };
+    let target = Target::Box {
+        width: 41,
+        height: 41,
+    };
     c.bench_function("detect/fused-k11", |b| {
         b.iter(|| black_box(det.detect(&frame, &config, &target).unwrap()))
     });

@@ -1,17 +1,35 @@
 //! Bad arguments give errors naming what is wrong, never panics.
 
 use homing_core::{
-    fused, majority, median, scan, to_gray, Config, Detector, Error, Frame, FrameMut, Mask,
-    Mode, PackedFrame, PixelFormat, Target,
+    fused, majority, median, scan, to_gray, Config, Detector, Error, Frame, FrameMut, Mask, Mode,
+    PackedFrame, PixelFormat, Target,
 };
 
 #[test]
 fn views_reject_bad_dimensions() {
     let buf = [0u8; 12];
-    assert_eq!(Frame::new(&buf, 0, 3, 4).unwrap_err(), Error::ZeroSize { width: 0, height: 3 });
-    assert_eq!(Frame::new(&buf, 4, 3, 3).unwrap_err(), Error::StrideTooSmall { stride: 3, min: 4 });
-    assert_eq!(Frame::new(&buf, 4, 4, 4).unwrap_err(), Error::BufferTooSmall { needed: 16, got: 12 });
-    assert_eq!(Frame::new(&buf, usize::MAX, 2, usize::MAX).unwrap_err(), Error::TooLarge);
+    assert_eq!(
+        Frame::new(&buf, 0, 3, 4).unwrap_err(),
+        Error::ZeroSize {
+            width: 0,
+            height: 3
+        }
+    );
+    assert_eq!(
+        Frame::new(&buf, 4, 3, 3).unwrap_err(),
+        Error::StrideTooSmall { stride: 3, min: 4 }
+    );
+    assert_eq!(
+        Frame::new(&buf, 4, 4, 4).unwrap_err(),
+        Error::BufferTooSmall {
+            needed: 16,
+            got: 12
+        }
+    );
+    assert_eq!(
+        Frame::new(&buf, usize::MAX, 2, usize::MAX).unwrap_err(),
+        Error::TooLarge
+    );
     // The last row need not be a full stride.
     assert!(Frame::new(&buf, 2, 3, 5).is_ok());
     assert_eq!(
@@ -29,32 +47,65 @@ fn routines_reject_bad_arguments() {
     let mut scratch = vec![0u8; homing_core::median::scratch_len(4, 255)];
     for k in [0, 2, 256, 257] {
         let mut dst = FrameMut::packed(&mut out, 4, 4).unwrap();
-        assert_eq!(median(&src, &mut dst, k, &mut scratch).unwrap_err(), Error::BadKernel(k));
+        assert_eq!(
+            median(&src, &mut dst, k, &mut scratch).unwrap_err(),
+            Error::BadKernel(k)
+        );
     }
     let mut dst = FrameMut::packed(&mut small, 3, 3).unwrap();
     assert_eq!(
         median(&src, &mut dst, 3, &mut scratch).unwrap_err(),
-        Error::SizeMismatch { src: (4, 4), dst: (3, 3) }
+        Error::SizeMismatch {
+            src: (4, 4),
+            dst: (3, 3)
+        }
     );
     let mut dst = FrameMut::packed(&mut out, 4, 4).unwrap();
-    assert!(matches!(median(&src, &mut dst, 9, &mut [0u8; 10]), Err(Error::ScratchTooSmall { .. })));
+    assert!(matches!(
+        median(&src, &mut dst, 9, &mut [0u8; 10]),
+        Err(Error::ScratchTooSmall { .. })
+    ));
     let mut sums = vec![0u32; 3];
-    assert!(matches!(majority(&src, &mut dst, 3, 100, &mut sums), Err(Error::ScratchTooSmall { .. })));
+    assert!(matches!(
+        majority(&src, &mut dst, 3, 100, &mut sums),
+        Err(Error::ScratchTooSmall { .. })
+    ));
     let rgb = PackedFrame::new(&src_buf[..12], 2, 2, 6, PixelFormat::Rgb24).unwrap();
-    assert!(matches!(to_gray(&rgb, &mut dst), Err(Error::SizeMismatch { .. })));
+    assert!(matches!(
+        to_gray(&rgb, &mut dst),
+        Err(Error::SizeMismatch { .. })
+    ));
 
     let mut sums = vec![0u32; fused::scratch_len(4)];
-    let big = Target::Box { width: 5, height: 2 };
+    let big = Target::Box {
+        width: 5,
+        height: 2,
+    };
     assert_eq!(
         scan(&src, 1, &big, 0, Mode::Best, &mut sums).unwrap_err(),
-        Error::WindowTooLarge { window: (5, 2), frame: (4, 4) }
+        Error::WindowTooLarge {
+            window: (5, 2),
+            frame: (4, 4)
+        }
     );
-    let empty = Target::Box { width: 0, height: 2 };
-    assert_eq!(scan(&src, 1, &empty, 0, Mode::Best, &mut sums).unwrap_err(), Error::EmptyWindow);
+    let empty = Target::Box {
+        width: 0,
+        height: 2,
+    };
+    assert_eq!(
+        scan(&src, 1, &empty, 0, Mode::Best, &mut sums).unwrap_err(),
+        Error::EmptyWindow
+    );
     let blank = Frame::packed(&[0u8; 4], 2, 2).unwrap();
-    assert_eq!(Mask::from_frame(&blank, &mut []).unwrap_err(), Error::EmptyWindow);
+    assert_eq!(
+        Mask::from_frame(&blank, &mut []).unwrap_err(),
+        Error::EmptyWindow
+    );
     let dot = Frame::packed(&[0, 255, 255, 0], 2, 2).unwrap();
-    assert_eq!(Mask::from_frame(&dot, &mut []).unwrap_err(), Error::ScratchTooSmall { needed: 2, got: 0 });
+    assert_eq!(
+        Mask::from_frame(&dot, &mut []).unwrap_err(),
+        Error::ScratchTooSmall { needed: 2, got: 0 }
+    );
 }
 
 #[test]
@@ -65,11 +116,25 @@ fn detector_rejects_frames_larger_than_its_storage() {
     let mut det = Detector::new(&mut binary, &mut sums, 4, 4).unwrap();
     let buf = [0u8; 25];
     let frame = Frame::packed(&buf, 5, 5).unwrap();
-    let target = Target::Box { width: 2, height: 2 };
-    assert!(matches!(det.detect(&frame, &Config::default(), &target), Err(Error::SizeMismatch { .. })));
+    let target = Target::Box {
+        width: 2,
+        height: 2,
+    };
+    assert!(matches!(
+        det.detect(&frame, &Config::default(), &target),
+        Err(Error::SizeMismatch { .. })
+    ));
     let frame = Frame::packed(&buf[..16], 4, 4).unwrap();
-    let bad = Config { median: 4, ..Config::default() };
-    assert_eq!(det.detect(&frame, &bad, &target).unwrap_err(), Error::BadKernel(4));
+    let bad = Config {
+        median: 4,
+        ..Config::default()
+    };
+    assert_eq!(
+        det.detect(&frame, &bad, &target).unwrap_err(),
+        Error::BadKernel(4)
+    );
     // Every error has a message a person can act on.
-    assert!(Error::BadKernel(4).to_string().contains("odd number from 1 to 255"));
+    assert!(Error::BadKernel(4)
+        .to_string()
+        .contains("odd number from 1 to 255"));
 }

@@ -10,11 +10,19 @@ fn le16(b: &[u8]) -> usize {
 
 #[test]
 fn median_matches_opencv() {
-    let data = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/opencv/median.bin")).unwrap();
+    let data = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/opencv/median.bin"
+    ))
+    .unwrap();
     let mut at = 0;
     let mut cases = 0;
     while at < data.len() {
-        let (w, h, k) = (le16(&data[at..]), le16(&data[at + 2..]), le16(&data[at + 4..]));
+        let (w, h, k) = (
+            le16(&data[at..]),
+            le16(&data[at + 2..]),
+            le16(&data[at + 4..]),
+        );
         at += 6;
         let src = &data[at..at + w * h];
         let want = &data[at + w * h..at + 2 * w * h];
@@ -27,7 +35,13 @@ fn median_matches_opencv() {
             let frame = Frame::new(&padded, w, h, stride).unwrap();
             let mut out = vec![0u8; w * h];
             let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
-            median(&frame, &mut FrameMut::packed(&mut out, w, h).unwrap(), k, &mut scratch).unwrap();
+            median(
+                &frame,
+                &mut FrameMut::packed(&mut out, w, h).unwrap(),
+                k,
+                &mut scratch,
+            )
+            .unwrap();
             assert_eq!(out, want, "{w}x{h} k={k} stride={stride}");
         }
         cases += 1;
@@ -37,13 +51,21 @@ fn median_matches_opencv() {
 
 #[test]
 fn gray_matches_opencv() {
-    let data = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/opencv/gray.bin")).unwrap();
+    let data = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/opencv/gray.bin"
+    ))
+    .unwrap();
     let n = u32::from_le_bytes(data[..4].try_into().unwrap()) as usize;
     let rgb = &data[4..4 + 3 * n];
     let want = &data[4 + 3 * n..4 + 4 * n];
     let bgr: Vec<u8> = rgb.chunks(3).flat_map(|p| [p[2], p[1], p[0]]).collect();
     let rgba: Vec<u8> = rgb.chunks(3).flat_map(|p| [p[0], p[1], p[2], 9]).collect();
-    for (bytes, format) in [(rgb, PixelFormat::Rgb24), (&bgr[..], PixelFormat::Bgr24), (&rgba[..], PixelFormat::Rgba32)] {
+    for (bytes, format) in [
+        (rgb, PixelFormat::Rgb24),
+        (&bgr[..], PixelFormat::Bgr24),
+        (&rgba[..], PixelFormat::Rgba32),
+    ] {
         let src = PackedFrame::new(bytes, n, 1, bytes.len(), format).unwrap();
         let mut out = vec![0u8; n];
         to_gray(&src, &mut FrameMut::packed(&mut out, n, 1).unwrap()).unwrap();

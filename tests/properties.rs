@@ -19,11 +19,16 @@ fn run(img: &Gray, pad: usize, f: impl FnOnce(&Frame<'_>, &mut FrameMut<'_>)) ->
     let mut out = vec![0xEEu8; stride * img.height];
     let mut dst = FrameMut::new(&mut out, img.width, img.height, stride).unwrap();
     f(&frame, &mut dst);
-    (0..img.height).flat_map(|y| out[y * stride..y * stride + img.width].to_vec()).collect()
+    (0..img.height)
+        .flat_map(|y| out[y * stride..y * stride + img.width].to_vec())
+        .collect()
 }
 
 fn mask_bits(mask: &Gray) -> Vec<bool> {
-    mask.data.iter().map(|&v| v >= homing_core::mask::MASK_ON).collect()
+    mask.data
+        .iter()
+        .map(|&v| v >= homing_core::mask::MASK_ON)
+        .collect()
 }
 
 proptest! {

@@ -24,7 +24,13 @@ pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
                 Kind::Noise => rng.below(256) as u8,
                 Kind::AllBlack => 0,
                 Kind::AllWhite => 255,
-                Kind::Checker => if (x + y) % 2 == 0 { 0 } else { 255 },
+                Kind::Checker => {
+                    if (x + y) % 2 == 0 {
+                        0
+                    } else {
+                        255
+                    }
+                }
                 Kind::SaltPepper => match rng.below(10) {
                     0 => 0,
                     1 => 255,
@@ -34,7 +40,11 @@ pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
             }
         })
         .collect();
-    Gray { width, height, data }
+    Gray {
+        width,
+        height,
+        data,
+    }
 }
 
 /// Images 1..=`max` on each side of every kind, with a row padding of 0..=5 bytes.

@@ -49,17 +49,27 @@ pub fn median(img: &Gray, k: usize) -> Gray {
             data.push(window[window.len() / 2]);
         }
     }
-    Gray { width: img.width, height: img.height, data }
+    Gray {
+        width: img.width,
+        height: img.height,
+        data,
+    }
 }
 
 /// `255 - x` at every pixel.
 pub fn negate(img: &Gray) -> Gray {
-    Gray { data: img.data.iter().map(|v| 255 - v).collect(), ..img.clone() }
+    Gray {
+        data: img.data.iter().map(|v| 255 - v).collect(),
+        ..img.clone()
+    }
 }
 
 /// 1 where the pixel is `>= t`, else 0.
 pub fn threshold(img: &Gray, t: u8) -> Gray {
-    Gray { data: img.data.iter().map(|&v| u8::from(v >= t)).collect(), ..img.clone() }
+    Gray {
+        data: img.data.iter().map(|&v| u8::from(v >= t)).collect(),
+        ..img.clone()
+    }
 }
 
 /// What the brute-force scan found.

@@ -82,9 +82,9 @@ impl Scene {
             for (x, px) in row.iter_mut().enumerate() {
                 let dx = x as f32 - self.object_x;
                 let dark = (self.radius > 0.0 && dx * dx + dy * dy <= r2)
-                    || blobs.iter().any(|&(bx, by)| {
-                        (x as i64 - bx).abs() <= 1 && (y as i64 - by).abs() <= 1
-                    });
+                    || blobs
+                        .iter()
+                        .any(|&(bx, by)| (x as i64 - bx).abs() <= 1 && (y as i64 - by).abs() <= 1);
                 let (base, spread) = if dark { OBJECT } else { BACKGROUND };
                 let roll = rng.below(200);
                 *px = if roll < self.noise_percent as u64 {

@@ -5,19 +5,26 @@ use crate::error::CliError;
 use crate::load;
 use homing_capture::synthetic::Scene;
 use homing_core::{
-    majority, median, negate, scan, to_gray, Config, Detector, Frame, FrameMut, Mode,
-    PackedFrame, PixelFormat, Target,
+    majority, median, negate, scan, to_gray, Config, Detector, Frame, FrameMut, Mode, PackedFrame,
+    PixelFormat, Target,
 };
 use serde_json::json;
 use std::hint::black_box;
 use std::time::Instant;
 
 /// The object window every scan and detect stage uses.
-const WINDOW: Target<'static> = Target::Box { width: 41, height: 41 };
+const WINDOW: Target<'static> = Target::Box {
+    width: 41,
+    height: 41,
+};
 
 /// Times every stage and prints a table (or JSON Lines).
 pub fn run(a: &BenchArgs) -> Result<(), CliError> {
-    let ks = a.median.iter().map(|&k| load::kernel(k)).collect::<Result<Vec<_>, _>>()?;
+    let ks = a
+        .median
+        .iter()
+        .map(|&k| load::kernel(k))
+        .collect::<Result<Vec<_>, _>>()?;
     if a.reps == 0 {
         return Err(CliError::Usage("--reps must be at least 1".into()));
     }
@@ -28,17 +35,25 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         }
         None => {
             if a.width < 41 || a.height < 41 {
-                return Err(CliError::Usage("--width and --height must be at least 41".into()));
+                return Err(CliError::Usage(
+                    "--width and --height must be at least 41".into(),
+                ));
             }
             let mut data = vec![0u8; a.width * a.height];
             let mut f = FrameMut::packed(&mut data, a.width, a.height).map_err(rt)?;
-            Scene { object_x: a.width as f32 * 0.6, object_y: a.height as f32 * 0.55, ..Scene::default() }
-                .render(&mut f);
+            Scene {
+                object_x: a.width as f32 * 0.6,
+                object_y: a.height as f32 * 0.55,
+                ..Scene::default()
+            }
+            .render(&mut f);
             (a.width, a.height, data)
         }
     };
     if w < 41 || h < 41 {
-        return Err(CliError::Usage(format!("the bench image is {w}x{h}; it must be at least 41x41")));
+        return Err(CliError::Usage(format!(
+            "the bench image is {w}x{h}; it must be at least 41x41"
+        )));
     }
     let frame = Frame::packed(&gray, w, h).map_err(rt)?;
     let rgb: Vec<u8> = gray.iter().flat_map(|&v| [v, v, v]).collect();
@@ -46,35 +61,70 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
     let mut out = vec![0u8; w * h];
     let mut binary = vec![0u8; Detector::binary_len(w, h)];
     let mut sums = vec![0u32; Detector::sums_len(w)];
-    let mut report = Report { json: a.json, width: w, height: h };
+    let mut report = Report {
+        json: a.json,
+        width: w,
+        height: h,
+    };
     if !a.json {
         println!("{w}x{h}, {} repetitions per stage, median time", a.reps);
         println!("{:<8} {:>4} {:>12} {:>10}", "stage", "k", "µs", "fps");
     }
 
-    let t = time(a.reps, || to_gray(&rgb_frame, &mut packed(&mut out, w, h)).map_err(rt))?;
+    let t = time(a.reps, || {
+        to_gray(&rgb_frame, &mut packed(&mut out, w, h)).map_err(rt)
+    })?;
     report.line("gray", None, t);
-    let t = time(a.reps, || negate(&frame, &mut packed(&mut out, w, h)).map_err(rt))?;
+    let t = time(a.reps, || {
+        negate(&frame, &mut packed(&mut out, w, h)).map_err(rt)
+    })?;
     report.line("negate", None, t);
     for &k in &ks {
         let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
-        let t = time(a.reps, || median(&frame, &mut packed(&mut out, w, h), k, &mut scratch).map_err(rt))?;
+        let t = time(a.reps, || {
+            median(&frame, &mut packed(&mut out, w, h), k, &mut scratch).map_err(rt)
+        })?;
         report.line("median", Some(k), t);
     }
-    majority(&frame, &mut packed(&mut out, w, h), ks.first().copied().unwrap_or(5), 160, &mut sums).map_err(rt)?;
+    majority(
+        &frame,
+        &mut packed(&mut out, w, h),
+        ks.first().copied().unwrap_or(5),
+        160,
+        &mut sums,
+    )
+    .map_err(rt)?;
     let bin = Frame::packed(&out, w, h).map_err(rt)?;
-    let t = time(a.reps, || scan(&bin, 1, &WINDOW, 0, Mode::Best, &mut sums).map(black_box).map(drop).map_err(rt))?;
+    let t = time(a.reps, || {
+        scan(&bin, 1, &WINDOW, 0, Mode::Best, &mut sums)
+            .map(black_box)
+            .map(drop)
+            .map_err(rt)
+    })?;
     report.line("scan", None, t);
     let mut detector = Detector::new(&mut binary, &mut sums, w, h).map_err(rt)?;
     let mut gray_out = vec![0u8; w * h];
     for &k in &ks {
-        let config = Config { median: k, ..Config::default() };
-        let t = time(a.reps, || detector.detect(&frame, &config, &WINDOW).map(black_box).map(drop).map_err(rt))?;
+        let config = Config {
+            median: k,
+            ..Config::default()
+        };
+        let t = time(a.reps, || {
+            detector
+                .detect(&frame, &config, &WINDOW)
+                .map(black_box)
+                .map(drop)
+                .map_err(rt)
+        })?;
         report.line("detect", Some(k), t);
         let t = time(a.reps, || {
             to_gray(&rgb_frame, &mut packed(&mut gray_out, w, h)).map_err(rt)?;
             let g = Frame::packed(&gray_out, w, h).map_err(rt)?;
-            detector.detect(&g, &config, &WINDOW).map(black_box).map(drop).map_err(rt)
+            detector
+                .detect(&g, &config, &WINDOW)
+                .map(black_box)
+                .map(drop)
+                .map_err(rt)
         })?;
         report.line("frame", Some(k), t);
     }

@@ -18,7 +18,10 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
             let frame = m.frame();
             spans.resize(Mask::spans_needed(&frame), Span::default());
             let mask = Mask::from_frame(&frame, &mut spans).map_err(|e| {
-                CliError::Usage(format!("--mask {}: {e}", a.mask.as_deref().unwrap_or(Path::new("")).display()))
+                CliError::Usage(format!(
+                    "--mask {}: {e}",
+                    a.mask.as_deref().unwrap_or(Path::new("")).display()
+                ))
             })?;
             Some(mask)
         }
@@ -58,7 +61,10 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
     }
     match failed {
         0 => Ok(()),
-        n => Err(CliError::Runtime(format!("{n} of {} images failed", a.images.len()))),
+        n => Err(CliError::Runtime(format!(
+            "{n} of {} images failed",
+            a.images.len()
+        ))),
     }
 }
 
@@ -76,7 +82,8 @@ impl Storage {
         self.binary.resize(Detector::binary_len(w, h), 0);
         self.sums.resize(Detector::sums_len(w), 0);
         self.size = (w, h);
-        Detector::new(&mut self.binary, &mut self.sums, w, h).map_err(|e| CliError::Runtime(e.to_string()))
+        Detector::new(&mut self.binary, &mut self.sums, w, h)
+            .map_err(|e| CliError::Runtime(e.to_string()))
     }
 }
 
@@ -96,12 +103,18 @@ fn one(
         .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
     let time_us = start.elapsed().as_secs_f64() * 1e6;
     if a.json {
-        println!("{}", json_line(path, found.as_ref(), config.median, time_us));
+        println!(
+            "{}",
+            json_line(path, found.as_ref(), config.median, time_us)
+        );
     } else {
         println!("{}", text_line(path, found.as_ref(), time_us));
     }
     if let Some(dir) = &a.annotate {
-        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let out = dir.join(format!("{name}.png"));
         annotate::draw(&img, found.as_ref())
             .save(&out)

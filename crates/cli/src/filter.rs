@@ -13,7 +13,8 @@ pub fn run(a: &FilterArgs) -> Result<(), CliError> {
     let mut out = vec![0u8; w * h];
     let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
     let mut dst = FrameMut::packed(&mut out, w, h).map_err(|e| CliError::Runtime(e.to_string()))?;
-    median(&img.frame(), &mut dst, k, &mut scratch).map_err(|e| CliError::Runtime(e.to_string()))?;
+    median(&img.frame(), &mut dst, k, &mut scratch)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
     if a.negate {
         negate_in_place(&mut dst);
     }

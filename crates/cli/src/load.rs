@@ -23,7 +23,10 @@ pub fn gray(path: &Path) -> Result<GrayImage, CliError> {
         .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
     let (width, height) = (img.width() as usize, img.height() as usize);
     if width == 0 || height == 0 {
-        return Err(CliError::Runtime(format!("{}: image has no pixels", path.display())));
+        return Err(CliError::Runtime(format!(
+            "{}: image has no pixels",
+            path.display()
+        )));
     }
     let data = match img {
         image::DynamicImage::ImageLuma8(g) => g.into_raw(),
@@ -45,7 +48,11 @@ pub fn gray(path: &Path) -> Result<GrayImage, CliError> {
             data
         }
     };
-    Ok(GrayImage { width, height, data })
+    Ok(GrayImage {
+        width,
+        height,
+        data,
+    })
 }
 
 impl GrayImage {
@@ -66,7 +73,10 @@ pub fn kernel(k: usize) -> Result<usize, CliError> {
 pub fn window(s: &str) -> Result<(usize, usize), CliError> {
     let bad = || CliError::Usage(format!("--window {s:?}: expected WIDTHxHEIGHT, e.g. 41x41"));
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (usize, usize) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    let (w, h): (usize, usize) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
     if w == 0 || h == 0 {
         return Err(bad());
     }

@@ -24,7 +24,12 @@ pub struct Config {
 
 impl Default for Config {
     fn default() -> Self {
-        Config { median: 5, bright: 160, min_count: 0, mode: Mode::Best }
+        Config {
+            median: 5,
+            bright: 160,
+            min_count: 0,
+            mode: Mode::Best,
+        }
     }
 }
 
@@ -64,9 +69,18 @@ impl<'s> Detector<'s> {
         FrameMut::packed(binary, max_width, max_height)?;
         let needed = Self::sums_len(max_width);
         if sums.len() < needed {
-            return Err(Error::ScratchTooSmall { needed, got: sums.len() });
+            return Err(Error::ScratchTooSmall {
+                needed,
+                got: sums.len(),
+            });
         }
-        Ok(Detector { binary, sums, max_width, max_height, last: (max_width, max_height) })
+        Ok(Detector {
+            binary,
+            sums,
+            max_width,
+            max_height,
+            last: (max_width, max_height),
+        })
     }
 
     /// Finds `target` in `gray`; `Ok(None)` when nothing beats `config.min_count`.
@@ -90,7 +104,14 @@ impl<'s> Detector<'s> {
         let mut binary = FrameMut::packed(&mut self.binary[..w * h], w, h)?;
         majority(gray, &mut binary, config.median, config.bright, self.sums)?;
         self.last = (w, h);
-        scan(&binary.as_frame(), 1, target, config.min_count, config.mode, self.sums)
+        scan(
+            &binary.as_frame(),
+            1,
+            target,
+            config.min_count,
+            config.mode,
+            self.sums,
+        )
     }
 
     /// The binary image (1 = bright) of the last frame passed to [`Detector::detect`].

@@ -59,13 +59,22 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Error::ZeroSize { width, height } => {
-                write!(f, "frame is {width}x{height}: width and height must be at least 1")
+                write!(
+                    f,
+                    "frame is {width}x{height}: width and height must be at least 1"
+                )
             }
             Error::StrideTooSmall { stride, min } => {
-                write!(f, "row stride {stride} bytes is shorter than one row ({min} bytes)")
+                write!(
+                    f,
+                    "row stride {stride} bytes is shorter than one row ({min} bytes)"
+                )
             }
             Error::BufferTooSmall { needed, got } => {
-                write!(f, "pixel buffer holds {got} bytes but the frame needs {needed}")
+                write!(
+                    f,
+                    "pixel buffer holds {got} bytes but the frame needs {needed}"
+                )
             }
             Error::TooLarge => write!(f, "frame dimensions are too large to address"),
             Error::SizeMismatch { src, dst } => write!(
@@ -74,7 +83,10 @@ impl fmt::Display for Error {
                 src.0, src.1, dst.0, dst.1
             ),
             Error::BadKernel(k) => {
-                write!(f, "median size {k} is invalid: use an odd number from 1 to 255")
+                write!(
+                    f,
+                    "median size {k} is invalid: use an odd number from 1 to 255"
+                )
             }
             Error::ScratchTooSmall { needed, got } => {
                 write!(f, "scratch holds {got} elements but {needed} are needed")

@@ -45,7 +45,12 @@ impl<'a> Frame<'a> {
     /// Wraps `data` as `width`×`height` pixels with rows `stride` bytes apart.
     pub fn new(data: &'a [u8], width: usize, height: usize, stride: usize) -> Result<Self, Error> {
         required_len(width, height, stride, 1, data.len())?;
-        Ok(Frame { data, width, height, stride })
+        Ok(Frame {
+            data,
+            width,
+            height,
+            stride,
+        })
     }
 
     /// Wraps tightly packed rows (`stride == width`).
@@ -103,7 +108,12 @@ impl<'a> FrameMut<'a> {
         stride: usize,
     ) -> Result<Self, Error> {
         required_len(width, height, stride, 1, data.len())?;
-        Ok(FrameMut { data, width, height, stride })
+        Ok(FrameMut {
+            data,
+            width,
+            height,
+            stride,
+        })
     }
 
     /// Wraps tightly packed rows (`stride == width`).
@@ -140,7 +150,12 @@ impl<'a> FrameMut<'a> {
 
     /// A read-only view of the same pixels.
     pub fn as_frame(&self) -> Frame<'_> {
-        Frame { data: self.data, width: self.width, height: self.height, stride: self.stride }
+        Frame {
+            data: self.data,
+            width: self.width,
+            height: self.height,
+            stride: self.stride,
+        }
     }
 }
 

@@ -32,13 +32,16 @@ pub fn majority(
     let r = k / 2;
     let needed = 2 * w + 2 * r + 1;
     if sums.len() < needed {
-        return Err(Error::ScratchTooSmall { needed, got: sums.len() });
+        return Err(Error::ScratchTooSmall {
+            needed,
+            got: sums.len(),
+        });
     }
     let (column, rest) = sums.split_at_mut(w);
     let prefix = &mut rest[..w + 2 * r + 1];
     let t = 256 - bright as u32;
     let dark = |v: u8| u32::from((v as u32) < t);
-    let votes = ((k * k + 1) / 2) as u32;
+    let votes = (k * k).div_ceil(2) as u32;
     let ri = r as isize;
     column.fill(0);
     for dy in -ri..=ri {

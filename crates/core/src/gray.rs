@@ -56,7 +56,13 @@ impl<'a> PackedFrame<'a> {
         format: PixelFormat,
     ) -> Result<Self, Error> {
         required_len(width, height, stride, format.bytes_per_pixel(), data.len())?;
-        Ok(PackedFrame { data, width, height, stride, format })
+        Ok(PackedFrame {
+            data,
+            width,
+            height,
+            stride,
+            format,
+        })
     }
 
     /// Width in pixels.

@@ -42,7 +42,9 @@ pub const MASK_ON: u8 = 128;
 impl<'s> Mask<'s> {
     /// Spans needed to store the mask drawn in `frame` (one per run of set pixels).
     pub fn spans_needed(frame: &Frame<'_>) -> usize {
-        (0..frame.height()).map(|y| runs(frame.row(y)).count()).sum()
+        (0..frame.height())
+            .map(|y| runs(frame.row(y)).count())
+            .sum()
     }
 
     /// Builds a mask from `frame` (pixels ≥ [`MASK_ON`] are set) into `storage`.
@@ -56,7 +58,10 @@ impl<'s> Mask<'s> {
             return Err(Error::EmptyWindow);
         }
         if storage.len() < needed {
-            return Err(Error::ScratchTooSmall { needed, got: storage.len() });
+            return Err(Error::ScratchTooSmall {
+                needed,
+                got: storage.len(),
+            });
         }
         let (mut x_min, mut y_min, mut x_max, mut y_max) = (usize::MAX, usize::MAX, 0, 0);
         let mut area = 0u32;
@@ -77,7 +82,12 @@ impl<'s> Mask<'s> {
             width: frame.width(),
             height: frame.height(),
             spans: &storage[..needed],
-            bbox: Rect { x: x_min, y: y_min, width: x_max - x_min, height: y_max - y_min },
+            bbox: Rect {
+                x: x_min,
+                y: y_min,
+                width: x_max - x_min,
+                height: y_max - y_min,
+            },
             area,
         })
     }
@@ -113,7 +123,10 @@ fn runs(row: &[u8]) -> impl Iterator<Item = (usize, usize)> + '_ {
     let mut x = 0;
     core::iter::from_fn(move || {
         let start = x + row.get(x..)?.iter().position(|&v| v >= MASK_ON)?;
-        let len = row[start..].iter().position(|&v| v < MASK_ON).unwrap_or(row.len() - start);
+        let len = row[start..]
+            .iter()
+            .position(|&v| v < MASK_ON)
+            .unwrap_or(row.len() - start);
         x = start + len;
         Some((start, x))
     })

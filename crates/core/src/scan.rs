@@ -46,7 +46,12 @@ impl Target<'_> {
     /// The part of the window that can hold counted pixels.
     fn bounds(&self) -> Rect {
         match self {
-            Target::Box { width, height } => Rect { x: 0, y: 0, width: *width, height: *height },
+            Target::Box { width, height } => Rect {
+                x: 0,
+                y: 0,
+                width: *width,
+                height: *height,
+            },
             Target::Mask(m) => m.bbox(),
         }
     }
@@ -91,11 +96,17 @@ pub fn scan(
         return Err(Error::EmptyWindow);
     }
     if ww > fw || wh > fh {
-        return Err(Error::WindowTooLarge { window: (ww, wh), frame: (fw, fh) });
+        return Err(Error::WindowTooLarge {
+            window: (ww, wh),
+            frame: (fw, fh),
+        });
     }
     let needed = scratch_len(fw);
     if sums.len() < needed {
-        return Err(Error::ScratchTooSmall { needed, got: sums.len() });
+        return Err(Error::ScratchTooSmall {
+            needed,
+            got: sums.len(),
+        });
     }
     let (column, rest) = sums.split_at_mut(fw);
     let prefix = &mut rest[..fw + 1];
@@ -179,7 +190,12 @@ fn describe(
     }
     let n = m.n.max(1) as f64;
     Detection {
-        window: Rect { x, y, width: ww, height: wh },
+        window: Rect {
+            x,
+            y,
+            width: ww,
+            height: wh,
+        },
         count,
         centroid_x: (m.sx as f64 / n) as f32,
         centroid_y: (m.sy as f64 / n) as f32,
@@ -205,7 +221,15 @@ struct Moments {
 
 impl Default for Moments {
     fn default() -> Self {
-        Moments { n: 0, sx: 0, sy: 0, x_min: usize::MAX, x_max: 0, y_min: usize::MAX, y_max: 0 }
+        Moments {
+            n: 0,
+            sx: 0,
+            sy: 0,
+            x_min: usize::MAX,
+            x_max: 0,
+            y_min: usize::MAX,
+            y_max: 0,
+        }
     }
 }
 

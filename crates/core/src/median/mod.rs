@@ -54,7 +54,10 @@ pub fn median(
     same_size(src, dst)?;
     let needed = scratch_len(src.width(), k);
     if scratch.len() < needed {
-        return Err(Error::ScratchTooSmall { needed, got: scratch.len() });
+        return Err(Error::ScratchTooSmall {
+            needed,
+            got: scratch.len(),
+        });
     }
     match k {
         1 => {

@@ -75,7 +75,11 @@ pub(super) fn median3(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
     let hi = &mut rest[..len];
     for y in 0..src.height() {
         let y = y as isize;
-        let (a, b, c) = (src.row_clamped(y - 1), src.row_clamped(y), src.row_clamped(y + 1));
+        let (a, b, c) = (
+            src.row_clamped(y - 1),
+            src.row_clamped(y),
+            src.row_clamped(y + 1),
+        );
         for x in 0..w {
             let (p, q) = (a[x].min(b[x]), a[x].max(b[x]));
             lo[x + 1] = p.min(c[x]);
@@ -103,7 +107,17 @@ fn med3(a: V, b: V, c: V) -> V {
 /// Sorts five values with the optimal 9-comparator network.
 #[inline(always)]
 fn sort5(v: &mut [u8; 5]) {
-    for (i, j) in [(0, 1), (3, 4), (2, 4), (2, 3), (0, 3), (0, 2), (1, 4), (1, 3), (1, 2)] {
+    for (i, j) in [
+        (0, 1),
+        (3, 4),
+        (2, 4),
+        (2, 3),
+        (0, 3),
+        (0, 2),
+        (1, 4),
+        (1, 3),
+        (1, 2),
+    ] {
         let (a, b) = (v[i], v[j]);
         v[i] = a.min(b);
         v[j] = a.max(b);
@@ -115,9 +129,13 @@ pub(super) fn median5(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
     let w = src.width();
     let len = row_len(w, 5);
     let mut ranks = scratch[..5 * len].chunks_exact_mut(len);
-    let (Some(s0), Some(s1), Some(s2), Some(s3), Some(s4)) =
-        (ranks.next(), ranks.next(), ranks.next(), ranks.next(), ranks.next())
-    else {
+    let (Some(s0), Some(s1), Some(s2), Some(s3), Some(s4)) = (
+        ranks.next(),
+        ranks.next(),
+        ranks.next(),
+        ranks.next(),
+        ranks.next(),
+    ) else {
         return;
     };
     for y in 0..src.height() {
@@ -289,6 +307,5 @@ fn median25(c0: [V; 5], c1: [V; 5], c2: [V; 5], c3: [V; 5], c4: [V; 5]) -> V {
     let t140 = vmin(t111, t134);
     let t141 = vmax(t137, t139);
     let t142 = vmin(t138, t140);
-    let t143 = vmin(t141, t142);
-    t143
+    vmin(t141, t142)
 }

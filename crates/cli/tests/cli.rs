@@ -1,0 +1,176 @@
+//! The `homing` binary end to end: outputs, exit codes and error messages.
+
+use std::process::Command;
+
+fn homing(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_homing"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn detect_json_reports_the_object_and_its_absence() {
+    let (code, out, err) = homing(&[
+        "detect",
+        "--json",
+        "fixtures/target.png",
+        "fixtures/empty.png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(lines[0]["found"], true);
+    assert!((lines[0]["centroid_x"].as_f64().unwrap() - 201.0).abs() <= 1.0);
+    assert!((lines[0]["centroid_y"].as_f64().unwrap() - 137.0).abs() <= 1.0);
+    assert_eq!(lines[0]["median"], 5);
+    for key in ["x", "y", "width", "height", "count", "time_us"] {
+        assert!(lines[0][key].is_number(), "{key}");
+    }
+    assert_eq!(lines[1]["found"], false);
+}
+
+#[test]
+fn detect_annotates_into_a_folder() {
+    let dir = std::env::temp_dir().join(format!("homing-annotate-{}", std::process::id()));
+    let (code, _, err) = homing(&[
+        "detect",
+        "--annotate",
+        dir.to_str().unwrap(),
+        "fixtures/target.png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(dir.join("target.png")).unwrap().into_rgb8();
+    assert_eq!(img.dimensions(), (320, 240));
+    // The window outline is drawn in green somewhere.
+    assert!(img.pixels().any(|p| p.0 == [0, 200, 0]));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn filter_writes_the_median() {
+    let out = std::env::temp_dir().join(format!("homing-filter-{}.png", std::process::id()));
+    let (code, _, err) = homing(&[
+        "filter",
+        "fixtures/target.png",
+        out.to_str().unwrap(),
+        "--median",
+        "3",
+        "--negate",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(&out).unwrap().into_luma8();
+    assert_eq!(img.dimensions(), (320, 240));
+    // Negated: the dark disc centre is now bright.
+    assert!(img.get_pixel(201, 137).0[0] > 150);
+    std::fs::remove_file(out).unwrap();
+}
+
+#[test]
+fn usage_errors_exit_2_with_a_clear_message() {
+    for (args, needle) in [
+        (
+            &["detect", "--median", "4", "fixtures/target.png"][..],
+            "median size 4",
+        ),
+        (
+            &["detect", "--median", "0", "fixtures/target.png"][..],
+            "median size 0",
+        ),
+        (
+            &["detect", "--window", "41by41", "fixtures/target.png"][..],
+            "WIDTHxHEIGHT",
+        ),
+        (
+            &["detect", "--window", "0x5", "fixtures/target.png"][..],
+            "WIDTHxHEIGHT",
+        ),
+        (
+            &[
+                "filter",
+                "fixtures/target.png",
+                "/tmp/x.png",
+                "--median",
+                "256",
+            ][..],
+            "median size 256",
+        ),
+        (&["detect"][..], "IMAGE"),
+    ] {
+        let (code, _, err) = homing(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn runtime_errors_exit_1_naming_the_file() {
+    let truncated = std::env::temp_dir().join(format!("homing-trunc-{}.png", std::process::id()));
+    let bytes = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/target.png"
+    ))
+    .unwrap();
+    std::fs::write(&truncated, &bytes[..1000]).unwrap();
+    let t = truncated.to_str().unwrap();
+    for (args, needle) in [
+        (
+            vec!["detect", "fixtures/missing.png"],
+            "fixtures/missing.png",
+        ),
+        (vec!["detect", t], t),
+        (vec!["detect", "Cargo.toml"], "Cargo.toml"),
+        (
+            vec!["detect", "--window", "400x10", "fixtures/target.png"],
+            "larger than the 320x240 frame",
+        ),
+    ] {
+        let (code, _, err) = homing(&args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    std::fs::remove_file(truncated).unwrap();
+}
+
+#[test]
+fn bench_prints_every_stage_as_json() {
+    let (code, out, err) = homing(&[
+        "bench", "--width", "64", "--height", "48", "--reps", "2", "--median", "3", "--median",
+        "11", "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let stages: Vec<(String, Option<u64>)> = out
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            assert!(v["median_us"].as_f64().unwrap() >= 0.0);
+            assert_eq!(v["width"], 64);
+            (v["stage"].as_str().unwrap().to_string(), v["k"].as_u64())
+        })
+        .collect();
+    for (s, k) in [
+        ("gray", None),
+        ("negate", None),
+        ("median", Some(3)),
+        ("median", Some(11)),
+        ("scan", None),
+        ("detect", Some(11)),
+        ("frame", Some(3)),
+    ] {
+        assert!(
+            stages.contains(&(s.to_string(), k)),
+            "{s} {k:?} in {stages:?}"
+        );
+    }
+}
