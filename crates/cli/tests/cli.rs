@@ -2,8 +2,21 @@
 
 use std::process::Command;
 
+/// Runs the built binary, through `HOMING_TEST_RUNNER` (e.g. `qemu-arm -L
+/// /usr/arm-linux-gnueabihf`) when the tests run for another architecture.
 fn homing(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_homing"))
+    let exe = env!("CARGO_BIN_EXE_homing");
+    let runner = std::env::var("HOMING_TEST_RUNNER").unwrap_or_default();
+    let mut words = runner.split_whitespace();
+    let mut cmd = match words.next() {
+        Some(program) => {
+            let mut c = Command::new(program);
+            c.args(words).arg(exe);
+            c
+        }
+        None => Command::new(exe),
+    };
+    let out = cmd
         .args(args)
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
         .output()
