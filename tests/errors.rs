@@ -138,3 +138,21 @@ fn detector_rejects_frames_larger_than_its_storage() {
         .to_string()
         .contains("odd number from 1 to 255"));
 }
+
+#[test]
+fn steering_rejects_bad_bands() {
+    use homing_core::Steer;
+    for (dead, spin, arrive) in [(200, 100, 500), (100, 501, 500), (0, 0, 0), (0, 0, 1001)] {
+        let err = Steer::new(dead, spin, arrive).unwrap_err();
+        assert_eq!(
+            err,
+            Error::BadSteering {
+                dead_band: dead,
+                spin_band: spin,
+                arrive_width: arrive
+            }
+        );
+        assert!(err.to_string().contains("dead band <= spin band <= 500"));
+    }
+    assert!(Steer::new(0, 500, 1000).is_ok());
+}

@@ -6,7 +6,7 @@ mod common;
 use common::images;
 use homing_core::{
     fused, majority, median, negate, negate_in_place, scan, threshold, to_gray, Error, Frame,
-    FrameMut, Mask, Mode, PackedFrame, PixelFormat, Span, Target,
+    FrameMut, Mask, Mode, PackedFrame, PixelFormat, Rect, Span, Steer, Target,
 };
 use proptest::prelude::*;
 use reference::Gray;
@@ -148,6 +148,32 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn steer_equals_reference(
+        width in 1usize..=2000,
+        cx_frac in 0.0f64..=1.0,
+        bbox_frac in 0.0f64..=1.0,
+        lost in proptest::bool::weighted(0.1),
+        bands in (0u16..=500, 0u16..=500, 1u16..=1000),
+    ) {
+        let (a, b, arrive) = bands;
+        let (dead, spin) = (a.min(b), a.max(b));
+        let steer = Steer::new(dead, spin, arrive).unwrap();
+        // Centroids on a 1/64-pixel grid, as exact in f32 as in the reference.
+        let cx_64ths = (cx_frac * 64.0 * (width - 1) as f64).round() as i64;
+        let bbox_width = ((bbox_frac * width as f64).round() as usize).max(1);
+        let detection = homing_core::Detection {
+            window: Rect { x: 0, y: 0, width: bbox_width, height: 1 },
+            count: 1,
+            centroid_x: cx_64ths as f32 / 64.0,
+            centroid_y: 0.0,
+            bbox: Rect { x: 0, y: 0, width: bbox_width, height: 1 },
+        };
+        let found = (!lost).then_some(detection);
+        let want = reference::steer((!lost).then_some((cx_64ths, bbox_width)), width, dead, spin, arrive);
+        prop_assert_eq!(steer.command(found.as_ref(), width), want);
+    }
 }
 
 fn check_detection(
@@ -169,4 +195,53 @@ fn check_detection(
         (g, w) => prop_assert!(false, "core found {:?}, reference found {:?}", g, w),
     }
     Ok(())
+}
+
+/// Steering exactly on and one 1/64 pixel either side of every band edge, where
+/// random centroids almost never land.
+#[test]
+fn steer_band_edges_equal_reference() {
+    for width in [1usize, 2, 500, 640, 1000, 2000] {
+        for (dead, spin, arrive) in [
+            (0, 0, 1000),
+            (100, 350, 500),
+            (250, 500, 1),
+            (500, 500, 1000),
+        ] {
+            let steer = Steer::new(dead, spin, arrive).unwrap();
+            let centre = 32 * (width as i64 - 1);
+            let mut cases = vec![];
+            for band in [dead, spin] {
+                let edge = band as i64 * 64 * width as i64 / 1000;
+                for d in [-1, 0, 1] {
+                    cases.extend([centre + edge + d, centre - edge + d]);
+                }
+            }
+            let arrive_px = arrive as usize * width / 1000;
+            for cx_64ths in cases {
+                for bbox_width in [
+                    arrive_px.saturating_sub(1).max(1),
+                    arrive_px.max(1),
+                    arrive_px + 1,
+                ] {
+                    let r = Rect {
+                        x: 0,
+                        y: 0,
+                        width: bbox_width,
+                        height: 1,
+                    };
+                    let d = homing_core::Detection {
+                        window: r,
+                        count: 1,
+                        centroid_x: cx_64ths as f32 / 64.0,
+                        centroid_y: 0.0,
+                        bbox: r,
+                    };
+                    let want =
+                        reference::steer(Some((cx_64ths, bbox_width)), width, dead, spin, arrive);
+                    assert_eq!(steer.command(Some(&d), width), want, "width {width}, bands {dead}/{spin}/{arrive}, cx {cx_64ths}/64, bbox {bbox_width}");
+                }
+            }
+        }
+    }
 }

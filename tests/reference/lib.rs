@@ -140,3 +140,33 @@ pub fn scan(
 
 /// The deterministic generator the test images are made with.
 pub use homing_capture::synthetic::Rng;
+
+/// The drive command for a centroid `cx_64ths / 64` and a bbox `bbox_width` wide in a
+/// frame `width` wide, in exact integer arithmetic: stop when lost or arrived, else
+/// compare the centroid's distance from the centre with the bands (‰ of the width).
+pub fn steer(
+    found: Option<(i64, usize)>,
+    width: usize,
+    dead_band: u16,
+    spin_band: u16,
+    arrive_width: u16,
+) -> homing_core::Command {
+    use homing_core::Command;
+    let Some((cx_64ths, bbox_width)) = found else {
+        return Command::Stop;
+    };
+    let width = width as i128;
+    if bbox_width as i128 * 1000 >= arrive_width as i128 * width {
+        return Command::Stop;
+    }
+    // Distance from the centre (width - 1) / 2, in 1/128 pixel.
+    let twice = 2 * cx_64ths as i128 - 64 * (width - 1);
+    let inside = |band: u16| twice.abs() * 1000 <= band as i128 * 2 * 64 * width;
+    match (inside(dead_band), inside(spin_band), twice < 0) {
+        (true, _, _) => Command::Forward,
+        (false, true, true) => Command::TurnLeft,
+        (false, true, false) => Command::TurnRight,
+        (false, false, true) => Command::SpinLeft,
+        (false, false, false) => Command::SpinRight,
+    }
+}

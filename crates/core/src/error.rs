@@ -53,6 +53,15 @@ pub enum Error {
     },
     /// The object window has a zero side, or the mask has no set pixel.
     EmptyWindow,
+    /// The steering widths (‰ of the frame width) are out of order or range.
+    BadSteering {
+        /// Straight-ahead half-width, ‰.
+        dead_band: u16,
+        /// Turn half-width, ‰.
+        spin_band: u16,
+        /// Arrival width, ‰.
+        arrive_width: u16,
+    },
 }
 
 impl fmt::Display for Error {
@@ -97,6 +106,16 @@ impl fmt::Display for Error {
                 window.0, window.1, frame.0, frame.1
             ),
             Error::EmptyWindow => write!(f, "object window is empty: it needs at least one pixel"),
+            Error::BadSteering {
+                dead_band,
+                spin_band,
+                arrive_width,
+            } => write!(
+                f,
+                "steering dead band {dead_band}, spin band {spin_band}, arrive width \
+                 {arrive_width} (‰ of the frame width) are invalid: \
+                 need dead band <= spin band <= 500 and arrive width from 1 to 1000"
+            ),
         }
     }
 }

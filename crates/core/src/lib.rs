@@ -18,6 +18,7 @@
 //! | [`mask`] | object masks: boxes and span-encoded shapes |
 //! | [`scan`] | the correlation scan, centroid and bounding box |
 //! | [`detect`] | the per-frame detector over borrowed storage |
+//! | [`steer`] | from a detection to a drive [`Command`] |
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -31,6 +32,7 @@ pub mod mask;
 pub mod median;
 pub mod negate;
 pub mod scan;
+pub mod steer;
 
 pub use detect::{Config, Detector};
 pub use error::Error;
@@ -41,3 +43,4 @@ pub use mask::{Mask, Rect, Span};
 pub use median::median;
 pub use negate::{negate, negate_in_place, threshold};
 pub use scan::{scan, Detection, Mode, Target};
+pub use steer::{Command, Steer};
