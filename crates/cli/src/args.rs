@@ -19,6 +19,30 @@ pub enum Command {
     Detect(DetectArgs),
     /// Time each pipeline stage on this machine.
     Bench(BenchArgs),
+    /// Motor commands: a bench test with the wheels off the ground.
+    #[command(subcommand)]
+    Motors(MotorsCommand),
+}
+
+/// `homing motors ...`.
+#[derive(Debug, Subcommand)]
+pub enum MotorsCommand {
+    /// Drive each wheel forward and back for a moment, then stop, saying what it does.
+    Test(MotorsTestArgs),
+}
+
+/// `homing motors test`.
+#[derive(Debug, Args)]
+pub struct MotorsTestArgs {
+    /// Robot config file (TOML) with a [motors] section.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Log the commands instead of driving the GPIO lines.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// How long each step drives, in milliseconds.
+    #[arg(long, default_value_t = 1000)]
+    pub step_ms: u64,
 }
 
 /// `homing filter IN OUT`.

@@ -3,10 +3,12 @@
 mod annotate;
 mod args;
 mod bench;
+mod config;
 mod detect;
 mod error;
 mod filter;
 mod load;
+mod motors;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -17,6 +19,7 @@ fn main() -> ExitCode {
         args::Command::Filter(a) => filter::run(&a),
         args::Command::Detect(a) => detect::run(&a),
         args::Command::Bench(a) => bench::run(&a),
+        args::Command::Motors(args::MotorsCommand::Test(a)) => motors::test(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,9 +2,9 @@
 
 use std::process::Command;
 
-/// Runs the built binary, through `HOMING_TEST_RUNNER` (e.g. `qemu-arm -L
-/// /usr/arm-linux-gnueabihf`) when the tests run for another architecture.
-fn homing(args: &[&str]) -> (i32, String, String) {
+/// The built binary with `args`, through `HOMING_TEST_RUNNER` (e.g. `qemu-arm
+/// -L /usr/arm-linux-gnueabihf`) when the tests run for another architecture.
+fn command(args: &[&str]) -> Command {
     let exe = env!("CARGO_BIN_EXE_homing");
     let runner = std::env::var("HOMING_TEST_RUNNER").unwrap_or_default();
     let mut words = runner.split_whitespace();
@@ -16,11 +16,14 @@ fn homing(args: &[&str]) -> (i32, String, String) {
         }
         None => Command::new(exe),
     };
-    let out = cmd
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .unwrap();
+    cmd.args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    cmd
+}
+
+/// Runs the binary to the end: exit code, stdout, stderr.
+fn homing(args: &[&str]) -> (i32, String, String) {
+    let out = command(args).output().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -186,4 +189,104 @@ fn bench_prints_every_stage_as_json() {
             "{s} {k:?} in {stages:?}"
         );
     }
+}
+
+#[test]
+fn motors_test_dry_run_drives_each_wheel_both_ways_then_stops() {
+    let (code, out, err) = homing(&[
+        "motors",
+        "test",
+        "--config",
+        "fixtures/motors-dry.toml",
+        "--step-ms",
+        "20",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for line in [
+        "turn-right: left wheel forward, right wheel stopped",
+        "turn-left: left wheel stopped, right wheel forward",
+        "spin-left: left wheel back, right wheel forward",
+        "spin-right: left wheel forward, right wheel back",
+        "motors: back (left back, right back)",
+    ] {
+        assert!(out.contains(line), "{line:?} missing from:\n{out}");
+    }
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[lines.len() - 2],
+        "motors: stop (left stopped, right stopped)"
+    );
+    assert_eq!(lines[lines.len() - 1], "motors test: done, motors stopped");
+}
+
+#[test]
+fn motors_test_stops_on_sigterm_and_exits_0() {
+    use std::io::{BufRead, BufReader};
+    let mut child = command(&[
+        "motors",
+        "test",
+        "--config",
+        "fixtures/motors-dry.toml",
+        "--step-ms",
+        "60000",
+    ])
+    .stdout(std::process::Stdio::piped())
+    .spawn()
+    .unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    let mut seen = String::new();
+    while !seen.contains("motors: turn-right") {
+        assert!(
+            out.read_line(&mut seen).unwrap() > 0,
+            "ended early:\n{seen}"
+        );
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    assert_eq!(status.code(), Some(0), "{seen}{rest}");
+    assert_eq!(
+        rest.lines().collect::<Vec<_>>(),
+        [
+            "motors: stop (left stopped, right stopped)",
+            "motors stopped: terminated (SIGTERM)"
+        ],
+        "{seen}{rest}"
+    );
+}
+
+#[test]
+fn motors_errors_name_the_problem() {
+    let (code, _, err) = homing(&["motors", "test", "--config", "fixtures/none.toml"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("fixtures/none.toml: cannot read config"),
+        "{err}"
+    );
+    // The shipped example with a chip no machine has (so no real line is ever driven).
+    let example = std::fs::read_to_string("../../deploy/homing.toml").unwrap();
+    let path = std::env::temp_dir().join(format!("homing-motors-{}.toml", std::process::id()));
+    let nowhere = example.replace("chip = \"gpiochip0\"", "chip = \"/dev/no-such-gpiochip\"");
+    assert_ne!(nowhere, example);
+    std::fs::write(&path, nowhere).unwrap();
+    let (code, _, err) = homing(&["motors", "test", "--config", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("GPIO chip \"/dev/no-such-gpiochip\" not found"),
+        "{err}"
+    );
+    std::fs::write(&path, "[motors]\nchip = 7\n").unwrap();
+    let (code, _, err) = homing(&["motors", "test", "--config", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 2);
+    assert!(err.contains("bad config") && err.contains("chip"), "{err}");
+    let (code, _, err) = homing(&["motors", "test", "--config", "fixtures/target.png"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("fixtures/target.png"), "{err}");
 }

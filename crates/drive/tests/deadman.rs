@@ -1,0 +1,137 @@
+//! The fail-safe's deadman, fault latch and backend failures, on the recording backend.
+
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{Duration, Instant};
+
+use homing_drive::{Command, DriveError, FailSafe, Motors, Recorder, Recording, Trip};
+
+/// Waits up to 5 s for `f` to hold.
+fn eventually(mut f: impl FnMut() -> bool) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(5) {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    false
+}
+
+fn recorded(deadman_ms: u64) -> (FailSafe, Recording) {
+    let (recorder, recording) = Recorder::new();
+    let fail_safe = FailSafe::new(Box::new(recorder), Duration::from_millis(deadman_ms)).unwrap();
+    (fail_safe, recording)
+}
+
+#[test]
+fn starts_with_stop() {
+    let (_fail_safe, recording) = recorded(300);
+    assert_eq!(recording.last(), Some(Command::Stop));
+}
+
+#[test]
+fn a_stale_command_is_stopped_after_the_deadman_and_the_next_one_drives() {
+    let (fail_safe, recording) = recorded(100);
+    fail_safe.apply(Command::Forward).unwrap();
+    assert!(eventually(|| recording.last() == Some(Command::Stop)));
+    let log = recording.entries();
+    let n = log.len();
+    assert_eq!(log[n - 2].command, Command::Forward);
+    assert!(
+        log[n - 1].at - log[n - 2].at >= Duration::from_millis(100),
+        "STOP came before the deadman: {log:?}"
+    );
+    assert_eq!(fail_safe.deadman_stops(), 1);
+    assert_eq!(fail_safe.tripped(), None);
+    // Not a latch: a fresh command drives again.
+    fail_safe.apply(Command::SpinLeft).unwrap();
+    assert_eq!(recording.last(), Some(Command::SpinLeft));
+    assert!(eventually(|| fail_safe.deadman_stops() == 2));
+    assert_eq!(recording.last(), Some(Command::Stop));
+}
+
+#[test]
+fn fresh_commands_keep_the_deadman_quiet() {
+    let (fail_safe, recording) = recorded(400);
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_millis(800) {
+        fail_safe.apply(Command::Forward).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(fail_safe.deadman_stops(), 0);
+    let log = recording.entries();
+    assert!(
+        log[1..].iter().all(|e| e.command == Command::Forward),
+        "{log:?}"
+    );
+}
+
+#[test]
+fn a_fault_stops_and_latches() {
+    let (fail_safe, recording) = recorded(300);
+    fail_safe.apply(Command::Forward).unwrap();
+    fail_safe.trip(Trip::Fault("camera: /dev/video0 disconnected".into()));
+    assert_eq!(recording.last(), Some(Command::Stop));
+    let e = fail_safe.apply(Command::Forward).unwrap_err();
+    assert!(matches!(e, DriveError::Stopped(Trip::Fault(_))), "{e}");
+    assert!(e.to_string().contains("camera: /dev/video0 disconnected"));
+    assert_eq!(recording.last(), Some(Command::Stop));
+}
+
+/// A backend whose writes fail after the first `ok` ones, counting STOPs.
+struct Flaky {
+    ok: AtomicU32,
+    stops: AtomicU32,
+}
+
+impl Motors for &'static Flaky {
+    fn apply(&self, command: Command) -> Result<(), DriveError> {
+        if command == Command::Stop {
+            self.stops.fetch_add(1, Ordering::SeqCst);
+            return Ok(());
+        }
+        if self.ok.load(Ordering::SeqCst) == 0 {
+            return Err(DriveError::Write("EIO on /dev/gpiochip9".into()));
+        }
+        self.ok.fetch_sub(1, Ordering::SeqCst);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_failed_write_stops_and_latches() {
+    let flaky: &'static Flaky = Box::leak(Box::new(Flaky {
+        ok: AtomicU32::new(1),
+        stops: AtomicU32::new(0),
+    }));
+    let fail_safe = FailSafe::new(Box::new(flaky), Duration::from_millis(300)).unwrap();
+    fail_safe.apply(Command::Forward).unwrap();
+    let stops = flaky.stops.load(Ordering::SeqCst);
+    assert!(matches!(
+        fail_safe.apply(Command::Forward),
+        Err(DriveError::Write(_))
+    ));
+    assert!(flaky.stops.load(Ordering::SeqCst) > stops);
+    assert!(matches!(fail_safe.tripped(), Some(Trip::Fault(_))));
+    assert!(matches!(
+        fail_safe.apply(Command::Back),
+        Err(DriveError::Stopped(_))
+    ));
+}
+
+#[test]
+fn a_zero_deadman_is_refused() {
+    let (recorder, _) = Recorder::new();
+    let e = FailSafe::new(Box::new(recorder), Duration::ZERO)
+        .err()
+        .unwrap();
+    assert!(e.to_string().contains("deadman"), "{e}");
+}
+
+#[test]
+fn dropping_the_fail_safe_writes_stop() {
+    let (fail_safe, recording) = recorded(300);
+    fail_safe.apply(Command::Back).unwrap();
+    drop(fail_safe);
+    assert_eq!(recording.last(), Some(Command::Stop));
+}
