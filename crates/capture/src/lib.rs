@@ -1,6 +1,52 @@
 //! # homing-capture
 //!
-//! Where frames come from. So far: [`synthetic`], a deterministic rendered
-//! scene used by the benchmarks, the tests and `homing bench`.
+//! Where frames come from, as 8-bit gray frames for core, through one trait.
+//!
+//! | module | what it does |
+//! |---|---|
+//! | [`camera`] | a V4L2 camera: latest frame, bounded waits, reconnect |
+//! | [`files`] | image files: one, a folder sorted by name, or a list |
+//! | [`video`] | Motion-JPEG AVI and raw MJPEG files |
+//! | [`decode`] | YUYV/UYVY/GREY and luma-only JPEG decoding into reused buffers |
+//! | [`synthetic`] | a deterministic rendered scene for benchmarks and tests |
+//!
+//! Every source writes into a caller buffer that it grows only when a frame
+//! is larger than any before, so a loop over frames of one size allocates
+//! nothing in steady state (the `image`-crate path of [`files`] excepted).
 
+pub mod camera;
+pub mod decode;
+mod error;
+pub mod files;
 pub mod synthetic;
+pub mod video;
+
+use std::time::Duration;
+
+pub use camera::{Camera, CameraConfig};
+pub use error::CaptureError;
+pub use files::Files;
+pub use video::Video;
+
+/// What [`FrameSource::next_frame`] wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameInfo {
+    /// This source's frame counter, from 0.
+    pub sequence: u64,
+    /// Capture time: the driver's monotonic clock for cameras, the frame's
+    /// place in the video for AVIs with a frame rate, else time since opening.
+    pub timestamp: Duration,
+    /// Frames skipped since the previous one (stale or dropped by the driver).
+    pub dropped: u32,
+    /// Frame width in pixels.
+    pub width: usize,
+    /// Frame height in pixels; the gray frame is `buf[..width * height]`.
+    pub height: usize,
+}
+
+/// A source of gray frames.
+pub trait FrameSource {
+    /// Writes the next frame, packed 8-bit gray, into `buf[..width * height]`
+    /// (growing `buf` if needed) and says what it wrote.
+    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError>;
+}

@@ -1,0 +1,230 @@
+//! Motion-JPEG video files as a frame source: an MJPEG AVI (RIFF, `00dc`
+//! chunks, OpenDML `AVIX` extensions included) or a raw `.mjpeg` stream of
+//! concatenated JPEGs, the format `homing record` is to write. Both are read
+//! as a stream, one frame at a time, into buffers reused across frames.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader, ErrorKind, Read};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::decode::Decoder;
+use crate::{CaptureError, FrameInfo, FrameSource};
+
+/// How the file holds its frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Container {
+    /// RIFF AVI; the frame period from `avih`, if it gave one.
+    Avi { period: Option<Duration> },
+    /// JPEGs back to back.
+    Raw,
+}
+
+/// Frames from a Motion-JPEG AVI or raw MJPEG file.
+pub struct Video {
+    path: PathBuf,
+    reader: BufReader<File>,
+    container: Container,
+    sequence: u64,
+    start: Instant,
+    decoder: Decoder,
+    jpeg: Vec<u8>,
+}
+
+impl Video {
+    /// Opens `path`, telling AVI from raw MJPEG by its first bytes.
+    pub fn open(path: &Path) -> Result<Self, CaptureError> {
+        let file = File::open(path).map_err(|e| CaptureError::io(path, e))?;
+        let mut reader = BufReader::new(file);
+        let head = reader.fill_buf().map_err(|e| CaptureError::io(path, e))?;
+        let container = if head.starts_with(b"RIFF") && head.get(8..12) == Some(b"AVI ") {
+            Container::Avi { period: None }
+        } else if head.starts_with(&[0xFF, 0xD8]) {
+            Container::Raw
+        } else {
+            return Err(CaptureError::Unsupported {
+                path: path.to_path_buf(),
+                reason: "neither an AVI (RIFF ... AVI) nor a raw MJPEG stream (FF D8 ...)".into(),
+            });
+        };
+        Ok(Video {
+            path: path.to_path_buf(),
+            reader,
+            container,
+            sequence: 0,
+            start: Instant::now(),
+            decoder: Decoder::new(),
+            jpeg: Vec::new(),
+        })
+    }
+
+    /// The next frame's JPEG bytes into `self.jpeg`; false at the end of the file.
+    fn read_frame(&mut self) -> Result<bool, String> {
+        self.jpeg.clear();
+        match self.container {
+            Container::Raw => read_raw_jpeg(&mut self.reader, &mut self.jpeg),
+            Container::Avi { ref mut period } => {
+                read_avi_frame(&mut self.reader, &mut self.jpeg, period)
+            }
+        }
+    }
+}
+
+impl FrameSource for Video {
+    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+        let sequence = self.sequence;
+        let corrupt = |path: &Path, reason: String| CaptureError::Corrupt {
+            source: format!("{} frame {sequence}", path.display()),
+            reason,
+        };
+        if !self.read_frame().map_err(|r| corrupt(&self.path, r))? {
+            return Err(CaptureError::End);
+        }
+        self.sequence += 1;
+        let timestamp = match self.container {
+            Container::Avi { period: Some(p) } => p * sequence as u32,
+            _ => self.start.elapsed(),
+        };
+        let (width, height) = self
+            .decoder
+            .jpeg(&self.jpeg, buf)
+            .map_err(|r| corrupt(&self.path, r))?;
+        Ok(FrameInfo {
+            sequence,
+            timestamp,
+            dropped: 0,
+            width,
+            height,
+        })
+    }
+}
+
+fn read_u32(r: &mut impl Read) -> std::io::Result<u32> {
+    let mut b = [0u8; 4];
+    r.read_exact(&mut b)?;
+    Ok(u32::from_le_bytes(b))
+}
+
+fn skip(r: &mut impl Read, n: u64) -> Result<(), String> {
+    let skipped = std::io::copy(&mut r.take(n), &mut std::io::sink()).map_err(|e| e.to_string())?;
+    if skipped < n {
+        return Err(format!(
+            "truncated: a chunk needs {n} bytes, the file has {skipped}"
+        ));
+    }
+    Ok(())
+}
+
+/// Walks RIFF chunks to the next `##dc`/`##db` chunk and reads it into `out`.
+/// Lists that hold frames (`AVI `, `AVIX`, `movi`, `rec `) and the header list
+/// are entered; every other chunk is skipped.
+fn read_avi_frame(
+    r: &mut impl Read,
+    out: &mut Vec<u8>,
+    period: &mut Option<Duration>,
+) -> Result<bool, String> {
+    loop {
+        let mut id = [0u8; 4];
+        match r.read_exact(&mut id) {
+            Ok(()) => {}
+            Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(false),
+            Err(e) => return Err(e.to_string()),
+        }
+        let size = read_u32(r).map_err(|_| "truncated chunk header".to_string())? as u64;
+        match &id {
+            b"RIFF" | b"LIST" => {
+                let mut form = [0u8; 4];
+                r.read_exact(&mut form)
+                    .map_err(|_| "truncated list header".to_string())?;
+                if !matches!(&form, b"AVI " | b"AVIX" | b"movi" | b"rec " | b"hdrl") {
+                    skip(r, size.saturating_sub(4) + (size & 1))?;
+                }
+            }
+            b"avih" => {
+                let us = read_u32(r).map_err(|_| "truncated avih".to_string())?;
+                *period = (us > 0).then(|| Duration::from_micros(us as u64));
+                skip(r, size.saturating_sub(4) + (size & 1))?;
+            }
+            [_, _, b'd', b'c'] | [_, _, b'd', b'b'] => {
+                out.resize(size as usize, 0);
+                let mut got = 0;
+                while got < out.len() {
+                    match r.read(&mut out[got..]) {
+                        Ok(0) => break,
+                        Ok(n) => got += n,
+                        Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                        Err(e) => return Err(e.to_string()),
+                    }
+                }
+                if got < out.len() {
+                    return Err(format!(
+                        "truncated: the frame chunk needs {size} bytes, the file has {got}"
+                    ));
+                }
+                if size & 1 == 1 {
+                    let _ = skip(r, 1);
+                }
+                return Ok(true);
+            }
+            _ => skip(r, size + (size & 1))?,
+        }
+    }
+}
+
+/// Reads one JPEG (SOI to EOI) from a stream of concatenated JPEGs into `out`.
+fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, String> {
+    let mut byte = [0u8; 1];
+    // Between frames: end of file, or the next SOI.
+    let mut soi = [0u8; 2];
+    match r.read_exact(&mut soi) {
+        Ok(()) => {}
+        Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(false),
+        Err(e) => return Err(e.to_string()),
+    }
+    if soi != [0xFF, 0xD8] {
+        return Err(format!(
+            "expected a JPEG start (FF D8), found {:02X} {:02X}",
+            soi[0], soi[1]
+        ));
+    }
+    out.extend_from_slice(&soi);
+    let truncated = || "truncated JPEG at the end of the file".to_string();
+    let mut next = |out: &mut Vec<u8>| -> Result<u8, String> {
+        r.read_exact(&mut byte).map_err(|_| truncated())?;
+        out.push(byte[0]);
+        Ok(byte[0])
+    };
+    // Marker segments up to the scan; then entropy-coded data, where FF 00 is a
+    // stuffed byte and FF D0..D7 are restart markers, up to the next marker.
+    let mut in_scan = false;
+    loop {
+        let b = next(out)?;
+        if b != 0xFF {
+            if in_scan {
+                continue;
+            }
+            return Err(format!("bad JPEG marker byte {b:02X}"));
+        }
+        let mut marker = next(out)?;
+        while marker == 0xFF {
+            marker = next(out)?;
+        }
+        match marker {
+            0x00 | 0xD0..=0xD7 if in_scan => continue,
+            0xD9 => return Ok(true),
+            0x01 | 0xD0..=0xD7 => continue,
+            _ => {
+                let hi = next(out)?;
+                let lo = next(out)?;
+                let len = u16::from_be_bytes([hi, lo]) as usize;
+                if len < 2 {
+                    return Err(format!("bad JPEG segment length {len}"));
+                }
+                for _ in 0..len - 2 {
+                    next(out)?;
+                }
+                in_scan = marker == 0xDA;
+            }
+        }
+    }
+}
