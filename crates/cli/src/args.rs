@@ -19,6 +19,10 @@ pub enum Command {
     Detect(DetectArgs),
     /// Time each pipeline stage on this machine.
     Bench(BenchArgs),
+    /// List the V4L2 cameras with their formats, sizes and frame rates.
+    Devices(DevicesArgs),
+    /// Read frames from a camera, an image file or folder, or an MJPEG video.
+    Grab(GrabArgs),
     /// Motor commands: a bench test with the wheels off the ground.
     #[command(subcommand)]
     Motors(MotorsCommand),
@@ -120,6 +124,56 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 30)]
     pub reps: usize,
     /// Print one JSON object per stage instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `homing devices`.
+#[derive(Debug, Args)]
+pub struct DevicesArgs {
+    /// Print one JSON object per device instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Where frames come from and what to ask a camera for.
+#[derive(Debug, Args)]
+pub struct SourceArgs {
+    /// A camera (/dev/video0 or its card name), an image file, a folder of images,
+    /// or a Motion-JPEG video (.avi, .mjpeg).
+    pub source: String,
+    /// Camera frame width to ask for.
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Camera frame height to ask for.
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Camera frame rate to ask for.
+    #[arg(long, default_value_t = 30)]
+    pub fps: u32,
+    /// Camera pixel formats to try, in order.
+    #[arg(long, value_delimiter = ',', default_value = "GREY,YUYV,UYVY,MJPG")]
+    pub format: Vec<String>,
+    /// Longest wait for a camera frame, in milliseconds.
+    #[arg(long, default_value_t = 1000)]
+    pub timeout_ms: u64,
+    /// Start files and folders over at the end.
+    #[arg(long = "loop")]
+    pub looping: bool,
+}
+
+/// `homing grab`.
+#[derive(Debug, Args)]
+pub struct GrabArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// Frames to read (files and videos also stop at their end).
+    #[arg(long, default_value_t = 10)]
+    pub frames: u64,
+    /// Write each frame as DIR/frame-NNNNNN.pgm.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object per frame instead of text.
     #[arg(long)]
     pub json: bool,
 }

@@ -5,10 +5,13 @@ mod args;
 mod bench;
 mod config;
 mod detect;
+mod devices;
 mod error;
 mod filter;
+mod grab;
 mod load;
 mod motors;
+mod source;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -19,6 +22,8 @@ fn main() -> ExitCode {
         args::Command::Filter(a) => filter::run(&a),
         args::Command::Detect(a) => detect::run(&a),
         args::Command::Bench(a) => bench::run(&a),
+        args::Command::Devices(a) => devices::run(&a),
+        args::Command::Grab(a) => grab::run(&a),
         args::Command::Motors(args::MotorsCommand::Test(a)) => motors::test(&a),
     };
     match result {

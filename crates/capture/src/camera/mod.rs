@@ -175,6 +175,11 @@ impl<D: Device> Camera<D> {
         self.format.as_ref()
     }
 
+    /// The device underneath.
+    pub fn device(&self) -> &D {
+        &self.device
+    }
+
     /// The device path.
     pub fn path(&self) -> &Path {
         self.device.path()

@@ -1,0 +1,60 @@
+//! `homing devices`: the V4L2 cameras and what each offers.
+
+use homing_capture::camera::list_devices;
+use serde_json::json;
+
+use crate::args::DevicesArgs;
+use crate::error::CliError;
+
+/// Lists every `/dev/video*` that opens.
+pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
+    let devices = list_devices();
+    if devices.is_empty() && !a.json {
+        println!("no V4L2 devices (/dev/video*) here");
+    }
+    for d in devices {
+        if a.json {
+            let formats: Vec<_> = d
+                .formats
+                .iter()
+                .map(|f| {
+                    json!({
+                        "fourcc": String::from_utf8_lossy(&f.fourcc),
+                        "description": f.description,
+                        "sizes": f.sizes.iter().map(|(size, fps)| json!({"size": size, "fps": fps})).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
+            println!(
+                "{}",
+                json!({"path": d.path, "card": d.card, "driver": d.driver, "bus": d.bus, "formats": formats})
+            );
+            continue;
+        }
+        println!(
+            "{}: {} (driver {}, {})",
+            d.path.display(),
+            d.card,
+            d.driver,
+            d.bus
+        );
+        if d.formats.is_empty() {
+            println!("  no video capture formats (a metadata or output node)");
+        }
+        for f in &d.formats {
+            println!(
+                "  {} ({})",
+                String::from_utf8_lossy(&f.fourcc),
+                f.description
+            );
+            for (size, fps) in &f.sizes {
+                if fps.is_empty() {
+                    println!("    {size}");
+                } else {
+                    println!("    {size} at {} fps", fps.join(", "));
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,83 @@
+//! `homing grab`: read frames from any source, say what arrived, optionally save them.
+
+use std::time::Instant;
+
+use homing_capture::CaptureError;
+use serde_json::json;
+
+use crate::args::GrabArgs;
+use crate::error::CliError;
+use crate::source;
+
+/// Reads up to `a.frames` frames; per-frame trouble (timeouts, corrupt frames,
+/// a camera unplugged) is reported and reading goes on.
+pub fn run(a: &GrabArgs) -> Result<(), CliError> {
+    let mut source = source::open(&a.source)?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::Runtime(format!("{}: cannot create: {e}", dir.display())))?;
+    }
+    let mut buf = Vec::new();
+    let (mut got, mut failed) = (0u64, 0u64);
+    while got + failed < a.frames {
+        let start = Instant::now();
+        let info = match source.next_frame(&mut buf) {
+            Ok(info) => info,
+            Err(CaptureError::End) => break,
+            Err(
+                e @ (CaptureError::Timeout { .. }
+                | CaptureError::Corrupt { .. }
+                | CaptureError::Disconnected { .. }
+                | CaptureError::NotFound { .. }),
+            ) => {
+                eprintln!("homing: {e}");
+                failed += 1;
+                continue;
+            }
+            Err(e) => return Err(CliError::Runtime(e.to_string())),
+        };
+        let us = start.elapsed().as_secs_f64() * 1e6;
+        got += 1;
+        if let Some(dir) = &a.out {
+            let path = dir.join(format!("frame-{:06}.pgm", info.sequence));
+            image::GrayImage::from_raw(
+                info.width as u32,
+                info.height as u32,
+                buf[..info.width * info.height].to_vec(),
+            )
+            .ok_or_else(|| CliError::Runtime("frame has the wrong size".into()))?
+            .save(&path)
+            .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", path.display())))?;
+        }
+        if a.json {
+            println!(
+                "{}",
+                json!({
+                    "sequence": info.sequence,
+                    "width": info.width,
+                    "height": info.height,
+                    "dropped": info.dropped,
+                    "timestamp_s": info.timestamp.as_secs_f64(),
+                    "time_us": (us * 10.0).round() / 10.0,
+                })
+            );
+        } else {
+            println!(
+                "frame {}: {}x{}, {} dropped, at {:.3} s, read in {:.0} µs",
+                info.sequence,
+                info.width,
+                info.height,
+                info.dropped,
+                info.timestamp.as_secs_f64(),
+                us
+            );
+        }
+    }
+    if got == 0 {
+        return Err(CliError::Runtime(format!(
+            "{}: no frame read",
+            a.source.source
+        )));
+    }
+    Ok(())
+}
