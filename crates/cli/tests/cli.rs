@@ -290,3 +290,65 @@ fn motors_errors_name_the_problem() {
     assert_eq!(code, 1);
     assert!(err.contains("fixtures/target.png"), "{err}");
 }
+
+#[test]
+fn grab_reads_a_video_and_saves_its_frames() {
+    let dir = std::env::temp_dir().join(format!("homing-grab-{}", std::process::id()));
+    let (code, out, err) = homing(&[
+        "grab",
+        "fixtures/capture/clip.avi",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 5);
+    for (i, l) in lines.iter().enumerate() {
+        assert_eq!(l["sequence"], i);
+        assert_eq!(
+            (l["width"].as_u64(), l["height"].as_u64()),
+            (Some(64), Some(48))
+        );
+        assert!((l["timestamp_s"].as_f64().unwrap() - 0.1 * i as f64).abs() < 1e-9);
+    }
+    let saved = image::open(dir.join("frame-000004.pgm")).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!((saved.width(), saved.height()), (64, 48));
+}
+
+#[test]
+fn grab_goes_on_past_a_corrupt_file_and_names_it() {
+    let (code, out, err) = homing(&["grab", "fixtures/capture", "--frames", "100"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 13, "{out}");
+    assert!(
+        err.contains("truncated.jpg: corrupt frame skipped"),
+        "{err}"
+    );
+}
+
+#[test]
+fn grab_errors_name_the_source() {
+    let (code, _, err) = homing(&["grab", "/dev/video-none"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("/dev/video-none: no such file or device"),
+        "{err}"
+    );
+    let (code, _, err) = homing(&["grab", "/dev/video-none", "--format", "RGB3"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--format RGB3"), "{err}");
+    let (code, _, err) = homing(&["grab", "fixtures/capture/frame.pgm.avi"]);
+    assert_eq!(code, 1, "{err}");
+}
+
+#[test]
+fn devices_runs_without_cameras() {
+    let (code, out, err) = homing(&["devices"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.is_empty());
+}
