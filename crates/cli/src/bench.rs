@@ -67,24 +67,24 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         height: h,
     };
     if !a.json {
-        println!("{w}x{h}, {} repetitions per stage, median time", a.reps);
-        println!("{:<8} {:>4} {:>12} {:>10}", "stage", "k", "µs", "fps");
+        say!("{w}x{h}, {} repetitions per stage, median time", a.reps);
+        say!("{:<8} {:>4} {:>12} {:>10}", "stage", "k", "µs", "fps");
     }
 
     let t = time(a.reps, || {
         to_gray(&rgb_frame, &mut packed(&mut out, w, h)).map_err(rt)
     })?;
-    report.line("gray", None, t);
+    report.line("gray", None, t)?;
     let t = time(a.reps, || {
         negate(&frame, &mut packed(&mut out, w, h)).map_err(rt)
     })?;
-    report.line("negate", None, t);
+    report.line("negate", None, t)?;
     for &k in &ks {
         let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
         let t = time(a.reps, || {
             median(&frame, &mut packed(&mut out, w, h), k, &mut scratch).map_err(rt)
         })?;
-        report.line("median", Some(k), t);
+        report.line("median", Some(k), t)?;
     }
     majority(
         &frame,
@@ -101,7 +101,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
             .map(drop)
             .map_err(rt)
     })?;
-    report.line("scan", None, t);
+    report.line("scan", None, t)?;
     let mut detector = Detector::new(&mut binary, &mut sums, w, h).map_err(rt)?;
     let mut gray_out = vec![0u8; w * h];
     for &k in &ks {
@@ -116,7 +116,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
                 .map(drop)
                 .map_err(rt)
         })?;
-        report.line("detect", Some(k), t);
+        report.line("detect", Some(k), t)?;
         let t = time(a.reps, || {
             to_gray(&rgb_frame, &mut packed(&mut gray_out, w, h)).map_err(rt)?;
             let g = Frame::packed(&gray_out, w, h).map_err(rt)?;
@@ -126,7 +126,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
                 .map(drop)
                 .map_err(rt)
         })?;
-        report.line("frame", Some(k), t);
+        report.line("frame", Some(k), t)?;
     }
     Ok(())
 }
@@ -159,7 +159,7 @@ struct Report {
 }
 
 impl Report {
-    fn line(&mut self, stage: &str, k: Option<usize>, us: f64) {
+    fn line(&mut self, stage: &str, k: Option<usize>, us: f64) -> Result<(), CliError> {
         let fps = if us > 0.0 { 1e6 / us } else { f64::INFINITY };
         if self.json {
             let mut v = json!({"stage": stage, "width": self.width, "height": self.height,
@@ -167,10 +167,11 @@ impl Report {
             if let Some(k) = k {
                 v["k"] = json!(k);
             }
-            println!("{v}");
+            say!("{v}");
         } else {
             let k = k.map(|k| k.to_string()).unwrap_or_else(|| "-".into());
-            println!("{stage:<8} {k:>4} {us:>12.1} {fps:>10.1}");
+            say!("{stage:<8} {k:>4} {us:>12.1} {fps:>10.1}");
         }
+        Ok(())
     }
 }

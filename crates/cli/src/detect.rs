@@ -54,9 +54,13 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
     let mut storage = Storage::default();
     let mut failed = 0;
     for path in &a.images {
-        if let Err(e) = one(a, path, &config, &target, &mut storage) {
-            eprintln!("homing: {e}");
-            failed += 1;
+        match one(a, path, &config, &target, &mut storage) {
+            Ok(()) => {}
+            Err(CliError::BrokenPipe) => return Err(CliError::BrokenPipe),
+            Err(e) => {
+                eprintln!("homing: {e}");
+                failed += 1;
+            }
         }
     }
     match failed {
@@ -103,12 +107,12 @@ fn one(
         .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
     let time_us = start.elapsed().as_secs_f64() * 1e6;
     if a.json {
-        println!(
+        say!(
             "{}",
             json_line(path, found.as_ref(), config.median, time_us)
         );
     } else {
-        println!("{}", text_line(path, found.as_ref(), time_us));
+        say!("{}", text_line(path, found.as_ref(), time_us));
     }
     if let Some(dir) = &a.annotate {
         let name = path

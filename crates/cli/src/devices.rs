@@ -10,7 +10,7 @@ use crate::error::CliError;
 pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
     let devices = list_devices();
     if devices.is_empty() && !a.json {
-        println!("no V4L2 devices (/dev/video*) here");
+        say!("no V4L2 devices (/dev/video*) here");
     }
     for d in devices {
         if a.json {
@@ -25,13 +25,13 @@ pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
                     })
                 })
                 .collect();
-            println!(
+            say!(
                 "{}",
                 json!({"path": d.path, "card": d.card, "driver": d.driver, "bus": d.bus, "formats": formats})
             );
             continue;
         }
-        println!(
+        say!(
             "{}: {} (driver {}, {})",
             d.path.display(),
             d.card,
@@ -39,19 +39,19 @@ pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
             d.bus
         );
         if d.formats.is_empty() {
-            println!("  no video capture formats (a metadata or output node)");
+            say!("  no video capture formats (a metadata or output node)");
         }
         for f in &d.formats {
-            println!(
+            say!(
                 "  {} ({})",
                 String::from_utf8_lossy(&f.fourcc),
                 f.description
             );
             for (size, fps) in &f.sizes {
                 if fps.is_empty() {
-                    println!("    {size}");
+                    say!("    {size}");
                 } else {
-                    println!("    {size} at {} fps", fps.join(", "));
+                    say!("    {size} at {} fps", fps.join(", "));
                 }
             }
         }

@@ -9,6 +9,17 @@ pub enum CliError {
     Usage(String),
     /// Something failed while running (a file, an image, the pipeline).
     Runtime(String),
+    /// Whoever read stdout has gone (`homing ... | head`): stop quietly.
+    BrokenPipe,
+}
+
+/// Writes one line to stdout (see the `say!` macro).
+pub fn say(args: fmt::Arguments<'_>) -> Result<(), CliError> {
+    use std::io::Write;
+    writeln!(std::io::stdout().lock(), "{args}").map_err(|e| match e.kind() {
+        std::io::ErrorKind::BrokenPipe => CliError::BrokenPipe,
+        _ => CliError::Runtime(format!("cannot write to stdout: {e}")),
+    })
 }
 
 impl CliError {
@@ -17,6 +28,7 @@ impl CliError {
         match self {
             CliError::Usage(_) => 2,
             CliError::Runtime(_) => 1,
+            CliError::BrokenPipe => 0,
         }
     }
 }
@@ -25,6 +37,7 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CliError::Usage(m) | CliError::Runtime(m) => f.write_str(m),
+            CliError::BrokenPipe => f.write_str("stdout closed"),
         }
     }
 }

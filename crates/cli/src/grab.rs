@@ -50,7 +50,7 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", path.display())))?;
         }
         if a.json {
-            println!(
+            say!(
                 "{}",
                 json!({
                     "sequence": info.sequence,
@@ -62,7 +62,7 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
                 })
             );
         } else {
-            println!(
+            say!(
                 "frame {}: {}x{}, {} dropped, at {:.3} s, read in {:.0} µs",
                 info.sequence,
                 info.width,

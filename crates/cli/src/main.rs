@@ -1,5 +1,13 @@
 //! The `homing` binary: a thin shell over the library crates.
 
+/// Prints a line on stdout, returning from the function on failure; a closed
+/// pipe (`homing ... | head`) ends the program quietly instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        crate::error::say(format_args!($($arg)*))?
+    };
+}
+
 mod annotate;
 mod args;
 mod bench;
@@ -14,6 +22,7 @@ mod motors;
 mod source;
 
 use clap::Parser;
+use error::CliError;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -27,7 +36,7 @@ fn main() -> ExitCode {
         args::Command::Motors(args::MotorsCommand::Test(a)) => motors::test(&a),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(CliError::BrokenPipe) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("homing: {e}");
             ExitCode::from(e.exit_code())

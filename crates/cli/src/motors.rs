@@ -36,7 +36,7 @@ pub fn test(args: &MotorsTestArgs) -> Result<(), CliError> {
     fail_safe.install_panic_hook();
 
     let step = Duration::from_millis(args.step_ms);
-    println!(
+    say!(
         "motors test: {} steps of {} ms, deadman {} ms; wheels off the ground, Ctrl-C stops",
         STEPS.len(),
         args.step_ms,
@@ -44,7 +44,7 @@ pub fn test(args: &MotorsTestArgs) -> Result<(), CliError> {
     );
     for command in STEPS {
         let (left, right) = wheels(command);
-        println!(
+        say!(
             "{command}: left wheel {}, right wheel {}",
             left.name(),
             right.name()
@@ -54,7 +54,7 @@ pub fn test(args: &MotorsTestArgs) -> Result<(), CliError> {
             return Ok(());
         }
     }
-    println!("motors test: done, motors stopped");
+    say!("motors test: done, motors stopped");
     Ok(())
 }
 
@@ -67,7 +67,7 @@ fn hold(fail_safe: &FailSafe, command: Command, time: Duration) -> Result<bool, 
         match fail_safe.apply(command) {
             Ok(()) => {}
             Err(DriveError::Stopped(trip)) => {
-                println!("motors stopped: {trip}");
+                say!("motors stopped: {trip}");
                 return match trip {
                     Trip::Signal(_) => Ok(false),
                     _ => Err(CliError::Runtime(format!("motors stopped: {trip}"))),
