@@ -57,17 +57,30 @@ pub fn majority(
                 *c = *c + dark(i) - dark(o);
             }
         }
-        // prefix[i] = sum of the padded column counts before padded index i.
+        // prefix[i] = sum of the padded column counts before padded index i:
+        // r copies of the first column, the columns, r copies of the last.
+        let (left, rest) = prefix[1..].split_at_mut(r);
+        let (middle, right) = rest.split_at_mut(w);
         let mut acc = 0;
-        prefix[0] = 0;
-        for (i, p) in prefix[1..].iter_mut().enumerate() {
-            acc += column[i.saturating_sub(r).min(w - 1)];
+        prefix_pad(left, column[0], &mut acc);
+        for (p, &c) in middle.iter_mut().zip(column.iter()) {
+            acc += c;
             *p = acc;
         }
+        prefix_pad(right, column[w - 1], &mut acc);
+        prefix[0] = 0;
         let (lower, upper) = (&prefix[..w], &prefix[k..k + w]);
         for ((d, &hi), &lo) in dst.row_mut(y).iter_mut().zip(upper).zip(lower) {
             *d = u8::from(hi - lo >= votes);
         }
     }
     Ok(())
+}
+
+/// Continues a running sum over `out.len()` copies of `c`.
+fn prefix_pad(out: &mut [u32], c: u32, acc: &mut u32) {
+    for p in out {
+        *acc += c;
+        *p = *acc;
+    }
 }

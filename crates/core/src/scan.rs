@@ -133,8 +133,17 @@ pub fn scan(
             acc += c;
             *p = acc;
         }
-        for x in 0..=fw - ww {
-            let bound = prefix[x + b.x + b.width] - prefix[x + b.x];
+        // The bound of every position on this row at once (vectorised); most
+        // rows cannot beat the best so far and are skipped here.
+        let positions = fw - ww + 1;
+        let lower = &prefix[b.x..b.x + positions];
+        let upper = &prefix[b.x + b.width..b.x + b.width + positions];
+        let row_bound = upper.iter().zip(lower).map(|(h, l)| h - l).max();
+        if row_bound.is_none_or(|m| m <= best) {
+            continue;
+        }
+        for x in 0..positions {
+            let bound = upper[x] - lower[x];
             if bound <= best {
                 continue;
             }
