@@ -60,9 +60,15 @@ fn pad(row: &mut [u8], width: usize, r: usize) {
 /// Writes each tile of `LANES` output pixels of row `y`, computed by `tile(x0)`.
 fn store_row(dst: &mut FrameMut<'_>, y: usize, mut tile: impl FnMut(usize) -> V) {
     let out = dst.row_mut(y);
+    // Whole tiles as one fixed-size store each (a variable-length copy per
+    // tile would be a memmove call); only the last tile may be partial.
     for (t, chunk) in out.chunks_mut(LANES).enumerate() {
         let v = tile(t * LANES);
-        chunk.copy_from_slice(&v[..chunk.len()]);
+        if let Ok(whole) = <&mut V>::try_from(&mut *chunk) {
+            *whole = v;
+        } else {
+            chunk.copy_from_slice(&v[..chunk.len()]);
+        }
     }
 }
 
@@ -80,12 +86,15 @@ pub(super) fn median3(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
             src.row_clamped(y),
             src.row_clamped(y + 1),
         );
+        // Every slice exactly `w` long, so the loop has no bounds checks and vectorises.
+        let (a, b, c) = (&a[..w], &b[..w], &c[..w]);
+        let (l, m, h) = (&mut lo[1..=w], &mut mid[1..=w], &mut hi[1..=w]);
         for x in 0..w {
             let (p, q) = (a[x].min(b[x]), a[x].max(b[x]));
-            lo[x + 1] = p.min(c[x]);
-            let m = p.max(c[x]);
-            mid[x + 1] = q.min(m);
-            hi[x + 1] = q.max(m);
+            l[x] = p.min(c[x]);
+            let pc = p.max(c[x]);
+            m[x] = q.min(pc);
+            h[x] = q.max(pc);
         }
         pad(lo, w, 1);
         pad(mid, w, 1);
