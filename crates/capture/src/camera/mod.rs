@@ -255,7 +255,7 @@ impl<D: Device> Camera<D> {
                 ))
             }
         };
-        let needed = stride * (h - 1) + w * pixel.bytes_per_pixel();
+        let needed = stride * h.saturating_sub(1) + w * pixel.bytes_per_pixel();
         if data.len() < needed {
             return Err(format!("short frame: {} of {needed} bytes", data.len()));
         }
@@ -299,14 +299,9 @@ impl<D: Device> FrameSource for Camera<D> {
                 }
             }
             // Timed out: every buffer back to the driver by restarting the stream.
-            self.device.stop();
-            self.format = None;
-            self.last_sequence = None;
-            match self.device.start(&self.config) {
-                Ok(f) => self.format = Some(f),
+            match self.reopen() {
+                Ok(()) => {}
                 Err(CaptureError::Disconnected { .. }) | Err(CaptureError::NotFound { .. }) => {
-                    self.device.stop();
-                    self.next_attempt = Instant::now() + self.backoff;
                     return Err(CaptureError::Disconnected {
                         device: self.device_path(),
                     });
