@@ -31,20 +31,16 @@ pub fn gray(path: &Path) -> Result<GrayImage, CliError> {
     let data = match img {
         image::DynamicImage::ImageLuma8(g) => g.into_raw(),
         other => {
-            let rgb = other.into_rgb8();
-            let src = homing_core::PackedFrame::new(
-                rgb.as_raw(),
+            let mut data = Vec::new();
+            homing_capture::decode::packed(
+                other.into_rgb8().as_raw(),
                 width,
                 height,
                 3 * width,
                 homing_core::PixelFormat::Rgb24,
+                &mut data,
             )
             .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
-            let mut data = vec![0u8; width * height];
-            let mut dst = homing_core::FrameMut::packed(&mut data, width, height)
-                .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
-            homing_core::to_gray(&src, &mut dst)
-                .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
             data
         }
     };
