@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::images;
+use common::{images, wide_images};
 use homing_core::{
     fused, majority, median, negate, negate_in_place, scan, threshold, to_gray, Error, Frame,
     FrameMut, Mask, Mode, PackedFrame, PixelFormat, Rect, Span, Steer, Target,
@@ -38,6 +38,17 @@ proptest! {
     fn median_equals_reference((img, pad) in images(48), k_seed in any::<proptest::sample::Index>()) {
         let ks: Vec<usize> = (0..=(2 * img.width.max(img.height) + 3).min(255) / 2).map(|i| 2 * i + 1).collect();
         for k in [1, 3, 5, 7, ks[k_seed.index(ks.len())]] {
+            let got = run(&img, pad, |s, d| {
+                let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
+                median(s, d, k, &mut scratch).unwrap();
+            });
+            prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
+        }
+    }
+
+    #[test]
+    fn median_equals_reference_across_strips((img, pad) in wide_images(), k_seed in 3usize..=20) {
+        for k in [7, 2 * k_seed + 1] {
             let got = run(&img, pad, |s, d| {
                 let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
                 median(s, d, k, &mut scratch).unwrap();

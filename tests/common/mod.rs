@@ -49,6 +49,18 @@ pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
 
 /// Images 1..=`max` on each side of every kind, with a row padding of 0..=5 bytes.
 pub fn images(max: usize) -> impl Strategy<Value = (Gray, usize)> {
+    sized(1..=max, 1..=max)
+}
+
+/// Frames wider than the median's 96-column strips, so strip edges are crossed.
+pub fn wide_images() -> impl Strategy<Value = (Gray, usize)> {
+    sized(90..=330, 1..=9)
+}
+
+fn sized(
+    widths: std::ops::RangeInclusive<usize>,
+    heights: std::ops::RangeInclusive<usize>,
+) -> impl Strategy<Value = (Gray, usize)> {
     let kind = prop_oneof![
         4 => Just(Kind::Noise),
         1 => Just(Kind::AllBlack),
@@ -57,6 +69,6 @@ pub fn images(max: usize) -> impl Strategy<Value = (Gray, usize)> {
         2 => Just(Kind::SaltPepper),
         2 => Just(Kind::Levels),
     ];
-    (1..=max, 1..=max, kind, any::<u64>(), 0usize..=5)
+    (widths, heights, kind, any::<u64>(), 0usize..=5)
         .prop_map(|(w, h, kind, seed, pad)| (make(w, h, kind, seed), pad))
 }

@@ -20,7 +20,7 @@
 //! | [`detect`] | the per-frame detector over borrowed storage |
 //! | [`steer`] | from a detection to a drive [`Command`] |
 #![no_std]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod detect;

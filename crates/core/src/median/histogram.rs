@@ -4,21 +4,33 @@
 //! row, at two levels: coarse (16 bins of 16 values) and fine (16 segments of 16
 //! values). Both are stored *cumulatively* within their 16 bins (entry `i`
 //! counts the bins `0..=i`), so inserting or removing a pixel is one 16-byte
-//! vector add, and finding the median bin is one vector compare and a count:
-//! no search loop, no branches. The window histogram is the sum of `k` column
-//! histograms: its coarse level slides along the row by adding the entering
-//! column and subtracting the leaving one; a fine segment is brought up to date
-//! only when the median falls into it (lazily, from where it was last used, or
-//! summed afresh when that is cheaper). Column counts never exceed k ≤ 255, so
-//! column histograms are bytes; window counts are `u16`.
+//! vector add, and finding the median bin is one vector compare and a
+//! trailing-zero count: no search loop. The window histogram is the sum of `k`
+//! column histograms: its coarse level slides along the row by adding the
+//! entering column and subtracting the leaving one; a fine segment is brought
+//! up to date only when the median falls into it (lazily, from where it was
+//! last used, or summed afresh when that is cheaper). Column counts never
+//! exceed k ≤ 255, so column histograms are bytes; window counts are `u16`.
+//!
+//! The frame is processed in vertical strips of [`STRIP`] output columns, so
+//! the column histograms of a strip (272 bytes each, `k − 1` extra columns for
+//! the borders) stay in the L1 cache. A strip's border columns are read from
+//! the padded copies of the leaving and entering rows, which also makes the
+//! replicate border free inside the loops.
 
 use crate::{Frame, FrameMut};
 
 const SEG: usize = 16;
 const COARSE: usize = 256 / SEG;
+/// 16-byte chunks per column: the coarse level, then the 16 fine segments.
+const CHUNKS: usize = 1 + COARSE;
+/// Output columns per strip.
+const STRIP: usize = 96;
 
 /// One column's cumulative counts over 16 bins (coarse, or one fine segment).
 type Bins = [u8; SEG];
+/// A column's histogram: `[0]` is the coarse level, `[1 + c]` fine segment `c`.
+type Column = [Bins; CHUNKS];
 /// A window's cumulative counts over 16 bins.
 type Counts = [u16; SEG];
 
@@ -37,110 +49,225 @@ const STEP: [Bins; SEG] = {
     t
 };
 
-/// Bytes of scratch for column histograms of a frame `width` pixels wide.
-pub(super) const fn scratch_len(width: usize) -> usize {
-    width * (COARSE + 1) * SEG
+/// Columns a strip keeps histograms for: its output columns and `k − 1` more.
+const fn strip_columns(width: usize, k: usize) -> usize {
+    let out = if width < STRIP { width } else { STRIP };
+    out + k - 1
 }
 
-/// Column index `x` clamped into `0..width` (replicate border).
-#[inline(always)]
-fn clamp(x: isize, width: usize) -> usize {
-    x.clamp(0, width as isize - 1) as usize
+/// Bytes of scratch for a frame `width` pixels wide at window `k`.
+pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
+    let n = strip_columns(width, k);
+    n * CHUNKS * SEG + 2 * n
 }
 
 /// Median for odd `k` ≥ 7; about 40 ops per pixel whatever `k`.
 pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     let w = src.width();
-    let r = (k / 2) as isize;
-    let (bins, _) = scratch[..scratch_len(w)].as_chunks_mut::<SEG>();
-    // fine[x * COARSE + c] covers values 16 c ..= 16 c + 15 of column x; coarse[x]
-    // covers all 16 coarse bins of column x.
-    let (fine, coarse) = bins.split_at_mut(w * COARSE);
-    for b in fine.iter_mut().chain(coarse.iter_mut()) {
-        *b = [0; SEG];
+    let n = strip_columns(w, k);
+    let (hist, lines) = scratch[..scratch_len(w, k)].split_at_mut(n * CHUNKS * SEG);
+    let (bins, _) = hist.as_chunks_mut::<SEG>();
+    let (cols, _) = bins.as_chunks_mut::<CHUNKS>();
+    let (leaving, entering) = lines.split_at_mut(n);
+    let mut x0 = 0;
+    while x0 < w {
+        let x1 = (x0 + STRIP).min(w);
+        let strip = Strip {
+            x0,
+            r: k / 2,
+            cols: &mut cols[..x1 - x0 + k - 1],
+        };
+        strip.run(src, dst, leaving, entering, x1);
+        x0 = x1;
     }
-    for dy in -r..=r {
-        for (x, &v) in src.row_clamped(dy).iter().enumerate() {
-            insert(fine, coarse, x, v);
-        }
-    }
-    // The median is the smallest value with more than `half` pixels at or below it.
-    let half = (k * k / 2) as u16;
-    for y in 0..src.height() {
-        let yi = y as isize;
-        if y > 0 {
-            let (out, inp) = (src.row_clamped(yi - r - 1), src.row_clamped(yi + r));
-            for (x, (&o, &i)) in out.iter().zip(inp).enumerate() {
-                remove(fine, coarse, x, o);
-                insert(fine, coarse, x, i);
+}
+
+/// Output columns `x0..` of the frame and the histograms of the columns from `x0 − r`.
+struct Strip<'s> {
+    x0: usize,
+    r: usize,
+    cols: &'s mut [Column],
+}
+
+impl Strip<'_> {
+    /// Writes the median of output columns `x0..x1` of every row.
+    fn run(
+        self,
+        src: &Frame<'_>,
+        dst: &mut FrameMut<'_>,
+        leaving: &mut [u8],
+        entering: &mut [u8],
+        x1: usize,
+    ) {
+        let Strip { x0, r, cols } = self;
+        let n = cols.len();
+        let (leaving, entering) = (&mut leaving[..n], &mut entering[..n]);
+        let start = x0 as isize - r as isize;
+        let ri = r as isize;
+        cols.fill([[0; SEG]; CHUNKS]);
+        for dy in -ri..=ri {
+            pad(src.row_clamped(dy), start, entering);
+            for (col, &v) in cols.iter_mut().zip(entering.iter()) {
+                insert(col, v);
             }
         }
-        let (fine, coarse) = (&*fine, &*coarse);
-        let mut window_coarse: Counts = [0; SEG];
-        let mut window_fine = [[0u16; SEG]; COARSE];
-        // Column at which each fine segment was last current; far in the past = stale.
-        // Catching up costs two column ops per step, summing afresh costs k: catch
-        // up only while the gap is at most k / 2.
-        let mut current = [isize::MIN / 2; COARSE];
-        for dx in -r..=r {
-            add(&mut window_coarse, &coarse[clamp(dx, w)]);
-        }
-        for (x, px) in dst.row_mut(y).iter_mut().enumerate() {
-            let xi = x as isize;
-            if x > 0 {
-                add(&mut window_coarse, &coarse[clamp(xi + r, w)]);
-                sub(&mut window_coarse, &coarse[clamp(xi - r - 1, w)]);
+        // The median is the smallest value with more than `half` pixels at or below it.
+        let k = 2 * r + 1;
+        let half = (k * k / 2) as u16;
+        for y in 0..src.height() {
+            let yi = y as isize;
+            if y > 0 {
+                pad(src.row_clamped(yi - ri - 1), start, leaving);
+                pad(src.row_clamped(yi + ri), start, entering);
+                for ((col, &o), &i) in cols.iter_mut().zip(leaving.iter()).zip(entering.iter()) {
+                    remove(col, o);
+                    insert(col, i);
+                }
             }
-            let c = rank(&window_coarse, 0, half);
-            let below = if c == 0 { 0 } else { window_coarse[c - 1] };
-            let seg = &mut window_fine[c];
-            let column = |cx: isize| &fine[clamp(cx, w) * COARSE + c];
+            let out = &mut dst.row_mut(y)[x0..x1];
+            #[cfg(target_arch = "x86_64")]
+            #[allow(unsafe_code)]
+            // SAFETY: `row` enables only SSE2, which is in the x86-64 baseline:
+            // every x86-64 CPU has it and this build already assumes it.
+            unsafe {
+                row(cols, r, half, out)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            row(cols, r, half, out);
+        }
+    }
+}
+
+/// Writes one row's medians into `out` from the column histograms `cols`
+/// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "sse2"))]
+fn row(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
+    let k = 2 * r + 1;
+    let mut window_coarse: Counts = [0; SEG];
+    // The fine segment in use is kept in `seg`; the others wait in `parked`,
+    // each current as of column `current[c]` (`usize::MAX`: never summed).
+    // Catching a parked segment up costs two column ops per step, summing it
+    // afresh costs k: catch up only while the gap is at most r.
+    let mut parked = [[0u16; SEG]; COARSE];
+    let mut current = [usize::MAX; COARSE];
+    let mut active = COARSE;
+    let mut seg: Counts = [0; SEG];
+    for col in &cols[..k - 1] {
+        add(&mut window_coarse, &col[0]);
+    }
+    let entering = &cols[k - 1..];
+    for (j, (px, enter)) in out.iter_mut().zip(entering).enumerate() {
+        add(&mut window_coarse, &enter[0]);
+        let leave = j.checked_sub(1).and_then(|l| cols.get(l));
+        if let Some(leave) = leave {
+            sub(&mut window_coarse, &leave[0]);
+        }
+        let c = rank(&window_coarse, half);
+        let below = if c == 0 { 0 } else { window_coarse[c - 1] };
+        if c == active {
+            add(&mut seg, &enter[1 + c]);
+            if let Some(leave) = leave {
+                sub(&mut seg, &leave[1 + c]);
+            }
+        } else {
+            if let (Some(p), Some(at)) = (parked.get_mut(active), current.get_mut(active)) {
+                *p = seg;
+                *at = j.wrapping_sub(1);
+            }
             let last = current[c];
-            if xi - last > r {
-                *seg = [0; SEG];
-                for cx in xi - r..=xi + r {
-                    add(seg, column(cx));
+            if last == usize::MAX || j - last > r {
+                seg = [0; SEG];
+                for col in cols.get(j..j + k).unwrap_or(&[]) {
+                    add(&mut seg, &col[1 + c]);
                 }
             } else {
-                for cx in last + 1..=xi {
-                    add(seg, column(cx + r));
-                    sub(seg, column(cx - r - 1));
+                seg = parked[c];
+                let leaving = cols.get(last..j).unwrap_or(&[]);
+                let entering = entering.get(last + 1..=j).unwrap_or(&[]);
+                for (enter, leave) in entering.iter().zip(leaving) {
+                    add(&mut seg, &enter[1 + c]);
+                    sub(&mut seg, &leave[1 + c]);
                 }
             }
-            current[c] = xi;
-            *px = (c * SEG + rank(seg, below, half)) as u8;
+            active = c;
         }
+        *px = (c * SEG + rank(&seg, half - below)) as u8;
     }
 }
 
-/// Adds value `v` to the histograms of column `x`.
+/// Fills `line` with `row[start..]`, indices clamped into the row (replicate border).
+fn pad(row: &[u8], start: isize, line: &mut [u8]) {
+    let w = row.len() as isize;
+    let n = line.len() as isize;
+    let left = (-start).clamp(0, n) as usize;
+    let right = (start + n - w).clamp(0, n - left as isize) as usize;
+    let mid = line.len() - left - right;
+    let from = start.max(0).min(w) as usize;
+    let (l, rest) = line.split_at_mut(left);
+    let (m, rt) = rest.split_at_mut(mid);
+    l.fill(row[0]);
+    m.copy_from_slice(&row[from..from + mid]);
+    rt.fill(row[row.len() - 1]);
+}
+
+/// Adds value `v` to a column's histograms.
 #[inline(always)]
-fn insert(fine: &mut [Bins], coarse: &mut [Bins], x: usize, v: u8) {
+fn insert(col: &mut Column, v: u8) {
     let (c, f) = ((v >> 4) as usize, (v & 15) as usize);
-    for i in 0..SEG {
-        fine[x * COARSE + c][i] += STEP[f][i];
-        coarse[x][i] += STEP[c][i];
+    for (b, s) in col[0].iter_mut().zip(&STEP[c]) {
+        *b += s;
+    }
+    for (b, s) in col[1 + c].iter_mut().zip(&STEP[f]) {
+        *b += s;
     }
 }
 
-/// Removes value `v` from the histograms of column `x`.
+/// Removes value `v` from a column's histograms.
 #[inline(always)]
-fn remove(fine: &mut [Bins], coarse: &mut [Bins], x: usize, v: u8) {
+fn remove(col: &mut Column, v: u8) {
     let (c, f) = ((v >> 4) as usize, (v & 15) as usize);
-    for i in 0..SEG {
-        fine[x * COARSE + c][i] -= STEP[f][i];
-        coarse[x][i] -= STEP[c][i];
+    for (b, s) in col[0].iter_mut().zip(&STEP[c]) {
+        *b -= s;
+    }
+    for (b, s) in col[1 + c].iter_mut().zip(&STEP[f]) {
+        *b -= s;
     }
 }
 
-/// The first bin whose cumulative count plus `below` exceeds `half`.
+/// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
+#[cfg(not(target_arch = "x86_64"))]
 #[inline(always)]
-fn rank(cumulative: &Counts, below: u16, half: u16) -> usize {
-    let mut n = 0;
+fn rank(cumulative: &Counts, limit: u16) -> usize {
+    let mut n = 0u8;
     for &v in cumulative {
-        n += usize::from(below + v <= half);
+        n += u8::from(v <= limit);
     }
-    n.min(SEG - 1)
+    usize::from(n).min(SEG - 1)
+}
+
+/// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
+///
+/// Cumulative counts never fall, so the bins at or below `limit` are a prefix
+/// and their number is the trailing ones of the SSE2 compare mask: a bit scan
+/// where portable code pays for a 12-instruction software popcount (x86-64
+/// baseline has no POPCNT).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn rank(cumulative: &Counts, limit: u16) -> usize {
+    use core::arch::x86_64::{
+        _mm_cmpeq_epi16, _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_set_epi16,
+        _mm_setzero_si128, _mm_subs_epu16,
+    };
+    let c = cumulative.map(|v| v as i16);
+    let lo = _mm_set_epi16(c[7], c[6], c[5], c[4], c[3], c[2], c[1], c[0]);
+    let hi = _mm_set_epi16(c[15], c[14], c[13], c[12], c[11], c[10], c[9], c[8]);
+    let l = _mm_set1_epi16(limit as i16);
+    let zero = _mm_setzero_si128();
+    // v <= limit exactly when v − limit saturates to 0.
+    let le_lo = _mm_cmpeq_epi16(_mm_subs_epu16(lo, l), zero);
+    let le_hi = _mm_cmpeq_epi16(_mm_subs_epu16(hi, l), zero);
+    let at_or_below = _mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)) as u32;
+    (at_or_below.trailing_ones() as usize).min(SEG - 1)
 }
 
 #[inline(always)]

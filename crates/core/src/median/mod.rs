@@ -35,7 +35,7 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
         0..=2 => 0,
         3 | 5 => network::scratch_len(width, k),
-        _ => histogram::scratch_len(width),
+        _ => histogram::scratch_len(width, k),
     }
 }
 
