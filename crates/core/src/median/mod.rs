@@ -14,6 +14,7 @@
 
 mod histogram;
 mod network;
+mod network5;
 
 use crate::frame::same_size;
 use crate::{Error, Frame, FrameMut};

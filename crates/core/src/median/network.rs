@@ -4,12 +4,13 @@
 //! (`ranks[i][x]` is the i-th smallest of column x), padded by `k / 2`
 //! replicated columns on each side. The median then only combines sorted
 //! columns: for k = 3 the median of (max of minima, median of medians, min of
-//! maxima), which is exact; for k = 5 a selection network generated from
-//! per-rank sorts and an odd–even merge network, pruned to the one output
-//! (144 min/max ops, exhaustively checked on all 0–1 inputs with sorted
-//! columns). Both run on [`LANES`] pixels at once as fixed-size arrays that
-//! the compiler turns into vector min/max instructions.
+//! maxima), which is exact, run on [`LANES`] pixels at once as fixed-size
+//! arrays that the compiler turns into vector min/max instructions; for k = 5
+//! the generated merge networks of [`network5`], where two neighbouring
+//! windows share the work on their four common columns, run as loops over
+//! whole rows of even and odd columns.
 
+use super::network5;
 use crate::{Frame, FrameMut};
 
 /// Pixels processed together by one vector of min/max operations.
@@ -18,7 +19,15 @@ type V = [u8; LANES];
 
 /// Bytes of scratch for `k` rank rows of a frame `width` pixels wide.
 pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
-    k * row_len(width, k)
+    match k {
+        5 => 32 * half_len(width),
+        _ => k * row_len(width, k),
+    }
+}
+
+/// Length of the k = 5 even- and odd-column rows (a rank row is twice this).
+const fn half_len(width: usize) -> usize {
+    width.div_ceil(2) + 2
 }
 
 const fn row_len(width: usize, k: usize) -> usize {
@@ -133,11 +142,21 @@ fn sort5(v: &mut [u8; 5]) {
     }
 }
 
-/// 5×5 median; 144 min/max ops per pixel plus 18 for the column sort.
+/// 5×5 median; 41 min/max ops per pixel plus 18 for the column sort.
+///
+/// Columns are sorted into rank rows as for k = 3, then split into even and
+/// odd columns so that a vector holds 16 windows two columns apart: each such
+/// window and its right neighbour share four columns (see [`network5`]).
 pub(super) fn median5(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8]) {
     let w = src.width();
-    let len = row_len(w, 5);
-    let mut ranks = scratch[..5 * len].chunks_exact_mut(len);
+    let half = half_len(w);
+    let (sorted, rest) = scratch[..scratch_len(w, 5)].split_at_mut(5 * 2 * half);
+    let (halves, rest) = rest.split_at_mut(10 * half);
+    let (pairs, rest) = rest.split_at_mut(10 * half);
+    let (left, right) = rest.split_at_mut(half);
+    let mut ranks = sorted.chunks_exact_mut(2 * half);
+    let mut halves = halves.chunks_exact_mut(half);
+    let mut merged = pairs.chunks_exact_mut(half);
     let (Some(s0), Some(s1), Some(s2), Some(s3), Some(s4)) = (
         ranks.next(),
         ranks.next(),
@@ -147,174 +166,98 @@ pub(super) fn median5(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
     ) else {
         return;
     };
+    let even: [&mut [u8]; 5] = core::array::from_fn(|_| halves.next().unwrap_or_default());
+    let odd: [&mut [u8]; 5] = core::array::from_fn(|_| halves.next().unwrap_or_default());
+    let pair: [&mut [u8]; 10] = core::array::from_fn(|_| merged.next().unwrap_or_default());
+    let (mut even, mut odd, mut pair) = (even, odd, pair);
     for y in 0..src.height() {
         let y = y as isize;
-        let rows = [-2, -1, 0, 1, 2].map(|d| src.row_clamped(y + d));
-        for x in 0..w {
-            let mut v = rows.map(|r| r[x]);
-            sort5(&mut v);
-            s0[x + 2] = v[0];
-            s1[x + 2] = v[1];
-            s2[x + 2] = v[2];
-            s3[x + 2] = v[3];
-            s4[x + 2] = v[4];
+        let [a, b, c, d, e] = [-2, -1, 0, 1, 2].map(|dy| src.row_clamped(y + dy));
+        sort5_columns(
+            [a, b, c, d, e],
+            [&mut *s0, &mut *s1, &mut *s2, &mut *s3, &mut *s4].map(|s| &mut s[2..2 + w]),
+        );
+        for (rank, (ev, od)) in [&mut *s0, &mut *s1, &mut *s2, &mut *s3, &mut *s4]
+            .into_iter()
+            .zip(even.iter_mut().zip(odd.iter_mut()))
+        {
+            pad(rank, w, 2);
+            split(rank, ev, od);
         }
-        for s in [&mut *s0, &mut *s1, &mut *s2, &mut *s3, &mut *s4] {
-            pad(s, w, 2);
-        }
-        let ranks = [&*s0, &*s1, &*s2, &*s3, &*s4];
-        store_row(dst, y as usize, |x| {
-            let column = |c: usize| ranks.map(|r| load(r, x + c));
-            median25(column(0), column(1), column(2), column(3), column(4))
-        });
+        // pair[..][i] merges columns 2i + 1 and 2i + 2.
+        let n = w.div_ceil(2);
+        network5::pair(
+            odd.each_ref().map(|r| &r[..n + 1]),
+            even.each_ref().map(|r| &r[1..n + 2]),
+            pair.each_mut().map(|r| &mut r[..n + 1]),
+        );
+        // Window 2i is columns 2i..=2i+4, window 2i+1 is 2i+1..=2i+5.
+        network5::medians(
+            pair.each_ref().map(|r| &r[..n]),
+            pair.each_ref().map(|r| &r[1..n + 1]),
+            even.each_ref().map(|r| &r[..n]),
+            odd.each_ref().map(|r| &r[2..n + 2]),
+            [&mut left[..n], &mut right[..n]],
+        );
+        interleave(left, right, dst.row_mut(y as usize));
     }
 }
 
-/// Median of 25 values given as five sorted columns `cN[rank]`.
-#[inline(always)]
-fn median25(c0: [V; 5], c1: [V; 5], c2: [V; 5], c3: [V; 5], c4: [V; 5]) -> V {
-    let t0 = vmin(c0[0], c1[0]);
-    let t1 = vmax(c0[0], c1[0]);
-    let t2 = vmin(c3[0], c4[0]);
-    let t3 = vmax(c3[0], c4[0]);
-    let t4 = vmin(c2[0], t3);
-    let t5 = vmax(c2[0], t3);
-    let t6 = vmax(t4, t2);
-    let t7 = vmax(t6, t0);
-    let t8 = vmin(t1, t5);
-    let t9 = vmax(t1, t5);
-    let t10 = vmax(t7, t8);
-    let t11 = vmin(c0[1], c1[1]);
-    let t12 = vmax(c0[1], c1[1]);
-    let t13 = vmin(c3[1], c4[1]);
-    let t14 = vmax(c3[1], c4[1]);
-    let t15 = vmin(c2[1], t14);
-    let t16 = vmax(c2[1], t14);
-    let t17 = vmin(t15, t13);
-    let t18 = vmax(t15, t13);
-    let t19 = vmin(t18, t11);
-    let t20 = vmax(t18, t11);
-    let t21 = vmax(t19, t17);
-    let t22 = vmin(t12, t16);
-    let t23 = vmax(t12, t16);
-    let t24 = vmin(t20, t22);
-    let t25 = vmax(t20, t22);
-    let t26 = vmax(t21, t24);
-    let t27 = vmin(c0[2], c1[2]);
-    let t28 = vmax(c0[2], c1[2]);
-    let t29 = vmin(c3[2], c4[2]);
-    let t30 = vmax(c3[2], c4[2]);
-    let t31 = vmin(c2[2], t30);
-    let t32 = vmax(c2[2], t30);
-    let t33 = vmin(t31, t29);
-    let t34 = vmax(t31, t29);
-    let t35 = vmin(t34, t27);
-    let t36 = vmax(t34, t27);
-    let t37 = vmax(t35, t33);
-    let t38 = vmin(t28, t32);
-    let t39 = vmin(t36, t38);
-    let t40 = vmax(t36, t38);
-    let t41 = vmin(t37, t39);
-    let t42 = vmax(t37, t39);
-    let t43 = vmin(c0[3], c1[3]);
-    let t44 = vmax(c0[3], c1[3]);
-    let t45 = vmin(c3[3], c4[3]);
-    let t46 = vmax(c3[3], c4[3]);
-    let t47 = vmin(c2[3], t46);
-    let t48 = vmax(c2[3], t46);
-    let t49 = vmin(t47, t45);
-    let t50 = vmax(t47, t45);
-    let t51 = vmin(t50, t43);
-    let t52 = vmax(t50, t43);
-    let t53 = vmin(t51, t49);
-    let t54 = vmax(t51, t49);
-    let t55 = vmin(t44, t48);
-    let t56 = vmin(t52, t55);
-    let t57 = vmin(t54, t56);
-    let t58 = vmax(t54, t56);
-    let t59 = vmin(c0[4], c1[4]);
-    let t60 = vmax(c0[4], c1[4]);
-    let t61 = vmin(c3[4], c4[4]);
-    let t62 = vmax(c3[4], c4[4]);
-    let t63 = vmin(c2[4], t62);
-    let t64 = vmax(c2[4], t62);
-    let t65 = vmin(t63, t61);
-    let t66 = vmax(t63, t61);
-    let t67 = vmin(t66, t59);
-    let t68 = vmax(t66, t59);
-    let t69 = vmin(t67, t65);
-    let t70 = vmax(t67, t65);
-    let t71 = vmin(t60, t64);
-    let t72 = vmin(t68, t71);
-    let t73 = vmin(t70, t72);
-    let t74 = vmin(t9, t10);
-    let t75 = vmax(t9, t10);
-    let t76 = vmin(t25, t26);
-    let t77 = vmax(t25, t26);
-    let t78 = vmin(t23, t41);
-    let t79 = vmax(t23, t41);
-    let t80 = vmin(t40, t42);
-    let t81 = vmax(t40, t42);
-    let t82 = vmin(t57, t53);
-    let t83 = vmax(t57, t53);
-    let t84 = vmin(t58, t69);
-    let t85 = vmax(t58, t69);
-    let t86 = vmin(t74, t76);
-    let t87 = vmax(t74, t76);
-    let t88 = vmin(t75, t77);
-    let t89 = vmax(t75, t77);
-    let t90 = vmin(t78, t80);
-    let t91 = vmax(t78, t80);
-    let t92 = vmin(t79, t81);
-    let t93 = vmax(t79, t81);
-    let t94 = vmin(t84, t82);
-    let t95 = vmax(t84, t82);
-    let t96 = vmin(t85, t83);
-    let t97 = vmax(t85, t83);
-    let t98 = vmin(t87, t88);
-    let t99 = vmax(t87, t88);
-    let t100 = vmin(t91, t92);
-    let t101 = vmax(t91, t92);
-    let t102 = vmin(t95, t96);
-    let t103 = vmax(t95, t96);
-    let t104 = vmin(t86, t90);
-    let t105 = vmax(t86, t90);
-    let t106 = vmin(t98, t100);
-    let t107 = vmax(t98, t100);
-    let t108 = vmin(t99, t101);
-    let t109 = vmax(t99, t101);
-    let t110 = vmin(t89, t93);
-    let t111 = vmax(t89, t93);
-    let t112 = vmin(t102, t73);
-    let t113 = vmax(t102, t73);
-    let t114 = vmin(t105, t108);
-    let t115 = vmax(t105, t108);
-    let t116 = vmin(t107, t110);
-    let t117 = vmax(t107, t110);
-    let t118 = vmin(t103, t94);
-    let t119 = vmax(t103, t94);
-    let t120 = vmin(t97, t113);
-    let t121 = vmax(t97, t113);
-    let t122 = vmin(t114, t106);
-    let t123 = vmax(t114, t106);
-    let t124 = vmin(t115, t116);
-    let t125 = vmax(t115, t116);
-    let t126 = vmin(t109, t117);
-    let t127 = vmax(t109, t117);
-    let t128 = vmin(t118, t112);
-    let t129 = vmax(t118, t112);
-    let t130 = vmin(t119, t120);
-    let t131 = vmax(t119, t120);
-    let t132 = vmax(t128, t122);
-    let t133 = vmax(t129, t123);
-    let t134 = vmax(t130, t124);
-    let t135 = vmin(t131, t125);
-    let t136 = vmin(t121, t126);
-    let t137 = vmax(t135, t104);
-    let t138 = vmax(t132, t136);
-    let t139 = vmin(t127, t133);
-    let t140 = vmin(t111, t134);
-    let t141 = vmax(t137, t139);
-    let t142 = vmin(t138, t140);
-    vmin(t141, t142)
+/// Sorts each column of the five rows into the five rank rows `out`.
+fn sort5_columns([a, b, c, d, e]: [&[u8]; 5], [o0, o1, o2, o3, o4]: [&mut [u8]; 5]) {
+    // One `&mut` argument per row tells the compiler they do not overlap.
+    #[allow(clippy::too_many_arguments)]
+    fn rows(
+        a: &[u8],
+        b: &[u8],
+        c: &[u8],
+        d: &[u8],
+        e: &[u8],
+        o0: &mut [u8],
+        o1: &mut [u8],
+        o2: &mut [u8],
+        o3: &mut [u8],
+        o4: &mut [u8],
+    ) {
+        // Every slice exactly `n` long, so the loop has no bounds checks and vectorises.
+        let n = o0.len();
+        let (a, b, c, d, e) = (&a[..n], &b[..n], &c[..n], &d[..n], &e[..n]);
+        let (o1, o2, o3, o4) = (&mut o1[..n], &mut o2[..n], &mut o3[..n], &mut o4[..n]);
+        for x in 0..n {
+            let mut v = [a[x], b[x], c[x], d[x], e[x]];
+            sort5(&mut v);
+            o0[x] = v[0];
+            o1[x] = v[1];
+            o2[x] = v[2];
+            o3[x] = v[3];
+            o4[x] = v[4];
+        }
+    }
+    rows(a, b, c, d, e, o0, o1, o2, o3, o4);
+}
+
+/// Splits `row` into its even and odd columns (as many as `even` holds).
+fn split(row: &[u8], even: &mut [u8], odd: &mut [u8]) {
+    let (pairs, _) = row.as_chunks::<2>();
+    let n = even.len().min(odd.len()).min(pairs.len());
+    let (even, odd, pairs) = (&mut even[..n], &mut odd[..n], &pairs[..n]);
+    for i in 0..n {
+        // As one 16-bit load split by shifts, which vectorises without shuffles.
+        let two = u16::from_le_bytes(pairs[i]);
+        even[i] = two as u8;
+        odd[i] = (two >> 8) as u8;
+    }
+}
+
+/// Writes `left[i]`, `right[i]` to `out[2i]`, `out[2i + 1]`.
+fn interleave(left: &[u8], right: &[u8], out: &mut [u8]) {
+    let (pairs, tail) = out.as_chunks_mut::<2>();
+    let n = pairs.len().min(left.len()).min(right.len());
+    let (pairs, l, r) = (&mut pairs[..n], &left[..n], &right[..n]);
+    for i in 0..n {
+        pairs[i] = [l[i], r[i]];
+    }
+    if let (Some(t), Some(&l)) = (tail.first_mut(), left.get(n)) {
+        *t = l;
+    }
 }
