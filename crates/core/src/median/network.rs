@@ -10,24 +10,25 @@
 //! windows share the work on their four common columns, run as loops over
 //! whole rows of even and odd columns.
 
-use super::network5;
 use crate::{Frame, FrameMut};
 
 /// Pixels processed together by one vector of min/max operations.
 const LANES: usize = 16;
 type V = [u8; LANES];
 
-/// Bytes of scratch for `k` rank rows of a frame `width` pixels wide.
+/// Bytes of scratch for the median at `k` of a frame `width` pixels wide.
 pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
-        5 => 32 * half_len(width),
-        _ => k * row_len(width, k),
+        3 => 3 * row_len(width, 3),
+        // k rank rows (two halves each), k even and k odd rows, 2k pair rows
+        // and the two output halves.
+        _ => (6 * k + 2) * half_len(width, k),
     }
 }
 
-/// Length of the k = 5 even- and odd-column rows (a rank row is twice this).
-const fn half_len(width: usize) -> usize {
-    width.div_ceil(2) + 2
+/// Length of the even- and odd-column rows at `k` (a rank row is twice this).
+const fn half_len(width: usize, k: usize) -> usize {
+    width.div_ceil(2) + k / 2
 }
 
 const fn row_len(width: usize, k: usize) -> usize {
@@ -122,118 +123,76 @@ fn med3(a: V, b: V, c: V) -> V {
     vmax(vmin(a, b), vmin(vmax(a, b), c))
 }
 
-/// Sorts five values with the optimal 9-comparator network.
-#[inline(always)]
-fn sort5(v: &mut [u8; 5]) {
-    for (i, j) in [
-        (0, 1),
-        (3, 4),
-        (2, 4),
-        (2, 3),
-        (0, 3),
-        (0, 2),
-        (1, 4),
-        (1, 3),
-        (1, 2),
-    ] {
-        let (a, b) = (v[i], v[j]);
-        v[i] = a.min(b);
-        v[j] = a.max(b);
-    }
+/// The generated networks of one window side `K` (`M` = 2K values in a merged
+/// pair, `H` = (K − 1) / 2 pairs shared by neighbouring windows).
+pub(super) struct Networks<const K: usize, const M: usize, const H: usize> {
+    /// Sorts K rows column by column into K rank rows.
+    pub sort: fn(Rows<'_, K>, RowsMut<'_, K>),
+    /// Merges two rows of sorted columns into M rank rows.
+    pub pair: fn(Rows<'_, K>, Rows<'_, K>, RowsMut<'_, M>),
+    /// Two neighbouring medians from H merged pairs and each window's own column.
+    pub medians: fn([Rows<'_, M>; H], Rows<'_, K>, Rows<'_, K>, RowsMut<'_, 2>),
 }
 
-/// 5×5 median; 41 min/max ops per pixel plus 18 for the column sort.
+/// `N` rows of bytes.
+type Rows<'a, const N: usize> = [&'a [u8]; N];
+/// `N` writable rows of bytes.
+type RowsMut<'a, const N: usize> = [&'a mut [u8]; N];
+
+/// K×K median (K = 5, 7) from shared-column networks: per pixel 41 min/max ops
+/// at K = 5 and 126 at K = 7 after a column sort of 18 and 32.
 ///
 /// Columns are sorted into rank rows as for k = 3, then split into even and
-/// odd columns so that a vector holds 16 windows two columns apart: each such
-/// window and its right neighbour share four columns (see [`network5`]).
-pub(super) fn median5(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8]) {
-    let w = src.width();
-    let half = half_len(w);
-    let (sorted, rest) = scratch[..scratch_len(w, 5)].split_at_mut(5 * 2 * half);
-    let (halves, rest) = rest.split_at_mut(10 * half);
-    let (pairs, rest) = rest.split_at_mut(10 * half);
+/// odd columns, so that a vector holds 16 windows two columns apart: each such
+/// window and its right neighbour share K − 1 columns, which are merged once
+/// for both (see `scripts/median-networks.py`).
+pub(super) fn shared<const K: usize, const M: usize, const H: usize>(
+    src: &Frame<'_>,
+    dst: &mut FrameMut<'_>,
+    scratch: &mut [u8],
+    net: &Networks<K, M, H>,
+) {
+    let (w, r) = (src.width(), K / 2);
+    let half = half_len(w, K);
+    let (ranks, rest) = scratch[..scratch_len(w, K)].split_at_mut(K * 2 * half);
+    let (halves, rest) = rest.split_at_mut(2 * K * half);
+    let (pairs, rest) = rest.split_at_mut(M * half);
     let (left, right) = rest.split_at_mut(half);
-    let mut ranks = sorted.chunks_exact_mut(2 * half);
+    let mut ranks = ranks.chunks_exact_mut(2 * half);
     let mut halves = halves.chunks_exact_mut(half);
-    let mut merged = pairs.chunks_exact_mut(half);
-    let (Some(s0), Some(s1), Some(s2), Some(s3), Some(s4)) = (
-        ranks.next(),
-        ranks.next(),
-        ranks.next(),
-        ranks.next(),
-        ranks.next(),
-    ) else {
-        return;
-    };
-    let even: [&mut [u8]; 5] = core::array::from_fn(|_| halves.next().unwrap_or_default());
-    let odd: [&mut [u8]; 5] = core::array::from_fn(|_| halves.next().unwrap_or_default());
-    let pair: [&mut [u8]; 10] = core::array::from_fn(|_| merged.next().unwrap_or_default());
-    let (mut even, mut odd, mut pair) = (even, odd, pair);
+    let mut pairs = pairs.chunks_exact_mut(half);
+    let mut ranks: [&mut [u8]; K] = core::array::from_fn(|_| ranks.next().unwrap_or_default());
+    let mut even: [&mut [u8]; K] = core::array::from_fn(|_| halves.next().unwrap_or_default());
+    let mut odd: [&mut [u8]; K] = core::array::from_fn(|_| halves.next().unwrap_or_default());
+    let mut pair: [&mut [u8]; M] = core::array::from_fn(|_| pairs.next().unwrap_or_default());
+    // Windows 2i and 2i + 1 for i < n; they use columns up to 2(n + H) − 1.
+    let n = w.div_ceil(2);
     for y in 0..src.height() {
-        let y = y as isize;
-        let [a, b, c, d, e] = [-2, -1, 0, 1, 2].map(|dy| src.row_clamped(y + dy));
-        sort5_columns(
-            [a, b, c, d, e],
-            [&mut *s0, &mut *s1, &mut *s2, &mut *s3, &mut *s4].map(|s| &mut s[2..2 + w]),
-        );
-        for (rank, (ev, od)) in [&mut *s0, &mut *s1, &mut *s2, &mut *s3, &mut *s4]
-            .into_iter()
-            .zip(even.iter_mut().zip(odd.iter_mut()))
-        {
-            pad(rank, w, 2);
+        let rows: [&[u8]; K] =
+            core::array::from_fn(|i| &src.row_clamped(y as isize + i as isize - r as isize)[..w]);
+        (net.sort)(rows, ranks.each_mut().map(|rank| &mut rank[r..r + w]));
+        for (rank, (ev, od)) in ranks.iter_mut().zip(even.iter_mut().zip(odd.iter_mut())) {
+            pad(rank, w, r);
             split(rank, ev, od);
         }
         // pair[..][i] merges columns 2i + 1 and 2i + 2.
-        let n = w.div_ceil(2);
-        network5::pair(
-            odd.each_ref().map(|r| &r[..n + 1]),
-            even.each_ref().map(|r| &r[1..n + 2]),
-            pair.each_mut().map(|r| &mut r[..n + 1]),
+        (net.pair)(
+            odd.each_ref().map(|od| &od[..n + H - 1]),
+            even.each_ref().map(|ev| &ev[1..n + H]),
+            pair.each_mut().map(|p| &mut p[..n + H - 1]),
         );
-        // Window 2i is columns 2i..=2i+4, window 2i+1 is 2i+1..=2i+5.
-        network5::medians(
-            pair.each_ref().map(|r| &r[..n]),
-            pair.each_ref().map(|r| &r[1..n + 1]),
-            even.each_ref().map(|r| &r[..n]),
-            odd.each_ref().map(|r| &r[2..n + 2]),
+        // Window 2i is columns 2i..=2i+2H (pairs i..i+H and column 2i); window
+        // 2i + 1 is columns 2i+1..=2i+2H+1 (the same pairs and column 2(i+H)+1).
+        let shared: [[&[u8]; M]; H] =
+            core::array::from_fn(|j| pair.each_ref().map(|p| &p[j..j + n]));
+        (net.medians)(
+            shared,
+            even.each_ref().map(|ev| &ev[..n]),
+            odd.each_ref().map(|od| &od[H..H + n]),
             [&mut left[..n], &mut right[..n]],
         );
-        interleave(left, right, dst.row_mut(y as usize));
+        interleave(left, right, dst.row_mut(y));
     }
-}
-
-/// Sorts each column of the five rows into the five rank rows `out`.
-fn sort5_columns([a, b, c, d, e]: [&[u8]; 5], [o0, o1, o2, o3, o4]: [&mut [u8]; 5]) {
-    // One `&mut` argument per row tells the compiler they do not overlap.
-    #[allow(clippy::too_many_arguments)]
-    fn rows(
-        a: &[u8],
-        b: &[u8],
-        c: &[u8],
-        d: &[u8],
-        e: &[u8],
-        o0: &mut [u8],
-        o1: &mut [u8],
-        o2: &mut [u8],
-        o3: &mut [u8],
-        o4: &mut [u8],
-    ) {
-        // Every slice exactly `n` long, so the loop has no bounds checks and vectorises.
-        let n = o0.len();
-        let (a, b, c, d, e) = (&a[..n], &b[..n], &c[..n], &d[..n], &e[..n]);
-        let (o1, o2, o3, o4) = (&mut o1[..n], &mut o2[..n], &mut o3[..n], &mut o4[..n]);
-        for x in 0..n {
-            let mut v = [a[x], b[x], c[x], d[x], e[x]];
-            sort5(&mut v);
-            o0[x] = v[0];
-            o1[x] = v[1];
-            o2[x] = v[2];
-            o3[x] = v[3];
-            o4[x] = v[4];
-        }
-    }
-    rows(a, b, c, d, e, o0, o1, o2, o3, o4);
 }
 
 /// Splits `row` into its even and odd columns (as many as `even` holds).

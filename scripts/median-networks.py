@@ -1,0 +1,334 @@
+#!/usr/bin/env python3
+"""Generates the k x k median networks (k = 5, 7) in crates/core/src/median/networkK.rs.
+
+The k x k window at column x is k sorted columns x..x+k-1. Two neighbouring
+windows (x and x+1) share the k-1 columns x+1..x+k-1; of their k(k-1) values
+only the ranks m-k..=m (m = k*k/2, the median's rank) can be either median
+(m-k of them are always below it and as many above), so those k+1 are
+selected once for both windows, and each median is then rank k of those and
+the window's own last column. The shared columns are (k-1)/2 merged pairs
+(x+1, x+2), (x+3, x+4), ...; a merged pair serves (k-1)/2 window pairs, so
+each pair is merged once.
+
+    sort(rows)       sorts k rows column by column     (odd-even merge sort)
+    pair(a, b)       merges two sorted columns          (odd-even merge, full)
+    shared(p, ...)   ranks m-k..=m of the merged pairs  (odd-even merges, pruned)
+    select(s, c)     rank k of those and a column       (odd-even merge, pruned)
+
+Each network is built from Batcher's odd-even merge with every comparator
+output that no wanted rank depends on removed. Each network is checked on all
+its 0-1 inputs (sorted where its inputs are sorted; the 0-1 principle: a
+min/max network right for those is right for all values), and the composition
+on all 0-1 inputs with sorted columns for k = 5 and on random ones for k = 7.
+
+They are emitted as three loops over whole rows: `sort`, `pair`, and
+`medians` (shared and both selects), each taking one argument per row so that
+the compiler knows the rows do not overlap and vectorises the loop.
+
+    python3 scripts/median-networks.py
+    cargo fmt
+"""
+
+import itertools
+import sys
+
+
+class Net:
+    """A straight-line min/max program over named inputs."""
+
+    def __init__(self, inputs):
+        self.ops = []  # (name, 'min'|'max', a, b)
+        self.inputs = inputs
+
+    def minmax(self, a, b):
+        lo, hi = f"t{len(self.ops)}", f"t{len(self.ops) + 1}"
+        self.ops.append((lo, "min", a, b))
+        self.ops.append((hi, "max", a, b))
+        return lo, hi
+
+    def merge(self, a, b):
+        """Batcher's odd-even merge of sorted lists a and b (any lengths)."""
+        if not a:
+            return list(b)
+        if not b:
+            return list(a)
+        if len(a) == 1 and len(b) == 1:
+            return list(self.minmax(a[0], b[0]))
+        v = self.merge(a[0::2], b[0::2])
+        w = self.merge(a[1::2], b[1::2])
+        out = [v[0]]
+        i = 0
+        while i < len(w) and i + 1 < len(v):
+            out.extend(self.minmax(w[i], v[i + 1]))
+            i += 1
+        out.extend(w[i:])
+        out.extend(v[i + 1 :])
+        return out
+
+    def pruned(self, outputs):
+        """The ops the outputs depend on, in order."""
+        need = set(outputs)
+        kept = []
+        for op in reversed(self.ops):
+            if op[0] in need:
+                kept.append(op)
+                need.update(op[2:])
+        return kept[::-1]
+
+
+def evaluate(ops, env):
+    env = dict(env)
+    for name, kind, a, b in ops:
+        env[name] = min(env[a], env[b]) if kind == "min" else max(env[a], env[b])
+    return env
+
+
+def sorter(k):
+    rows = [f"r[{i}]" for i in range(k)]
+    net = Net(rows)
+
+    def msort(xs):
+        if len(xs) <= 1:
+            return xs
+        half = len(xs) // 2
+        return net.merge(msort(xs[:half]), msort(xs[half:]))
+
+    out = msort(rows)
+    return net.pruned(out), out
+
+
+def pair(k):
+    a, b = [f"a[{i}]" for i in range(k)], [f"b[{i}]" for i in range(k)]
+    net = Net(a + b)
+    out = net.merge(a, b)
+    return net.pruned(out), out
+
+
+def shared(k):
+    lists = [[f"p{j}[{i}]" for i in range(2 * k)] for j in range((k - 1) // 2)]
+    net = Net([v for lst in lists for v in lst])
+    merged = lists[0]
+    for lst in lists[1:]:
+        merged = net.merge(merged, lst)
+    m = k * k // 2
+    out = merged[m - k : m + 1]
+    return net.pruned(out), out
+
+
+def select(k):
+    s, c = [f"s[{i}]" for i in range(k + 1)], [f"c[{i}]" for i in range(k)]
+    net = Net(s + c)
+    out = [net.merge(s, c)[k]]
+    return net.pruned(out), out
+
+
+def run(net, env):
+    ops, out = net
+    got = evaluate(ops, env)
+    return [got[o] for o in out]
+
+
+def bind(name, values):
+    return {f"{name}[{i}]": v for i, v in enumerate(values)}
+
+
+def zero_one(n, length_sorted):
+    """Every sorted 0-1 list of the given length."""
+    return [[0] * (length_sorted - ones) + [1] * ones for ones in range(length_sorted + 1)]
+
+
+def check_parts(k, nets):
+    """Each network on all its 0-1 inputs (sorted lists where they are sorted)."""
+    sort, merge, middle, choose = nets
+    cases = 0
+    for rows in itertools.product([0, 1], repeat=k):
+        assert run(sort, bind("r", rows)) == sorted(rows)
+        cases += 1
+    col = zero_one(0, k)
+    for a, b in itertools.product(col, repeat=2):
+        assert run(merge, bind("a", a) | bind("b", b)) == sorted(a + b)
+        cases += 1
+    m = k * k // 2
+    for lists in itertools.product(zero_one(0, 2 * k), repeat=(k - 1) // 2):
+        env = {}
+        for j, lst in enumerate(lists):
+            env |= bind(f"p{j}", lst)
+        assert run(middle, env) == sorted(v for lst in lists for v in lst)[m - k : m + 1]
+        cases += 1
+    for s, c in itertools.product(zero_one(0, k + 1), col):
+        assert run(choose, bind("s", s) | bind("c", c)) == [sorted(s + c)[k]]
+        cases += 1
+    return cases
+
+
+def check_whole(k, nets, columns):
+    """Both medians of two neighbouring windows for each list of k + 1 sorted columns."""
+    _, merge, middle, choose = nets
+    m = k * k // 2
+    for cols in columns:
+        pairs = [run(merge, bind("a", cols[i]) | bind("b", cols[i + 1])) for i in range(1, k, 2)]
+        env = {}
+        for j, p in enumerate(pairs):
+            env |= bind(f"p{j}", p)
+        six = run(middle, env)
+        for window, own in ((cols[0:k], cols[0]), (cols[1 : k + 1], cols[k])):
+            want = sorted(v for col in window for v in col)[m]
+            assert run(choose, bind("s", six) | bind("c", own)) == [want], (cols, own)
+
+
+def body(ops, rename, prefix):
+    """Rust lines computing `ops` for index `l`, inputs renamed by `rename`."""
+    names = {}
+
+    def ref(v):
+        return names.get(v) or rename(v)
+
+    lines = []
+    for dst, kind, a, b in ops:
+        names[dst] = f"{prefix}{dst[1:]}"
+        lines.append(f"        let {names[dst]} = {ref(a)}.{kind}({ref(b)});")
+    return lines, ref
+
+
+def indexed(v):
+    """`a[3]` (input 3 of list a) as the Rust slice element `a_3[l]`."""
+    name, i = v[:-1].split("[")
+    return f"{name}_{i}[l]"
+
+
+def rust_type(mut):
+    return "&mut [u8]" if mut else "&[u8]"
+
+
+def wrapper(name, doc, groups, nested=None):
+    """A function taking arrays of rows that calls `{name}_rows` with one
+    argument per row: separate `&mut` arguments are what tells the compiler
+    the rows do not overlap, so it vectorises without run-time overlap checks.
+    `nested` = (array, groups, len) takes `groups` as one array of arrays."""
+    params = [f"{g}: [{rust_type(mut)}; {count}]" for g, count, mut in groups]
+    if nested:
+        outer, names, count = nested
+        params.insert(0, f"{outer}: [[&[u8]; {count}]; {len(names)}]")
+    print(f"/// {doc}")
+    print(f"pub(super) fn {name}({', '.join(params)}) {{")
+    args = []
+    if nested:
+        outer, names, count = nested
+        print(f"    let [{', '.join(names)}] = {outer};")
+        for g in names:
+            row = [f"{g}_{i}" for i in range(count)]
+            print(f"    let [{', '.join(row)}] = {g};")
+            args += row
+    for g, count, mut in groups:
+        row = [f"{g}_{i}" for i in range(count)]
+        print(f"    let [{', '.join(row)}] = {g};")
+        args += row
+    print(f"    {name}_rows({', '.join(args)});")
+    print("}")
+    print()
+
+
+def rows_fn(name, groups, n_from, lines, stores):
+    params = []
+    for g, count, mut in groups:
+        params += [f"{g}_{i}: {rust_type(mut)}" for i in range(count)]
+    print("#[inline(never)]")
+    print("#[allow(clippy::too_many_arguments)]")
+    print(f"fn {name}_rows({', '.join(params)}) {{")
+    print(f"    let n = {n_from}.len();")
+    for g, count, mut in groups:
+        for i in range(count):
+            print(f"    let {g}_{i} = &{'mut ' if mut else ''}{g}_{i}[..n];")
+    print("    for l in 0..n {")
+    print("\n".join(lines))
+    print("\n".join(stores))
+    print("    }")
+    print("}")
+
+
+def emit(k, nets, checked):
+    sort, merge, middle, choose = nets
+    h = (k - 1) // 2
+    m = 2 * k
+    # sort
+    lines, ref = body(sort[0], indexed, "t")
+    groups = [("r", k, False), ("s", k, True)]
+    wrapper("sort", f"Sorts the rows `r` column by column into the rank rows `s` ({len(sort[0])} ops each).", groups)
+    rows_fn("sort", groups, "s_0", lines, [f"        s_{i}[l] = {ref(o)};" for i, o in enumerate(sort[1])])
+    print()
+    # pair
+    lines, ref = body(merge[0], indexed, "t")
+    groups = [("a", k, False), ("b", k, False), ("m", m, True)]
+    wrapper("pair", f"Merges sorted columns `a` and `b` at every index into `m` ({len(merge[0])} ops each).", groups)
+    rows_fn("pair", groups, "m_0", lines, [f"        m_{i}[l] = {ref(o)};" for i, o in enumerate(merge[1])])
+    print()
+    # medians
+    shared_lines, shared_ref = body(middle[0], indexed, "s")
+    candidates = [shared_ref(o) for o in middle[1]]
+
+    def select(own, prefix):
+        def rename(v):
+            name, i = v[:-1].split("[")
+            return candidates[int(i)] if name == "s" else f"{own}_{i}[l]"
+
+        lines, ref = body(choose[0], rename, prefix)
+        return lines, ref(choose[1][0])
+
+    left, left_out = select("e", "x")
+    right, right_out = select("o", "y")
+    count = len(middle[0]) + 2 * len(choose[0])
+    pairs = [f"p{j}" for j in range(h)]
+    groups = [("e", k, False), ("o", k, False), ("out", 2, True)]
+    wrapper(
+        "medians",
+        f"Two neighbouring medians at every index from the merged pairs `p` ({count} ops):\n"
+        "/// `out[0]` with column `e`, `out[1]` with column `o`.",
+        groups,
+        nested=("p", pairs, m),
+    )
+    rows_fn(
+        "medians",
+        [(g, m, False) for g in pairs] + groups,
+        "out_0",
+        shared_lines + left + right,
+        [f"        out_0[l] = {left_out};", f"        out_1[l] = {right_out};"],
+    )
+    print()
+    per_two = len(merge[0]) + count
+    print("/// The networks for the shared-column median driver.")
+    print(f"pub(super) const NETWORKS: Networks<{k}, {m}, {h}> = Networks {{ sort, pair, medians }};")
+    return per_two
+
+
+def main():
+    import contextlib
+    import random
+
+    for k in (5, 7):
+        nets = [sorter(k), pair(k), shared(k), select(k)]
+        cases = check_parts(k, nets)
+        col = zero_one(0, k)
+        if k == 5:
+            columns = itertools.product(col, repeat=k + 1)
+            whole = f"all {len(col) ** (k + 1)}"
+        else:
+            rng = random.Random(k)
+            columns = [[rng.choice(col) for _ in range(k + 1)] for _ in range(20000)]
+            whole = "20 000 random"
+        check_whole(k, nets, columns)
+        path = f"crates/core/src/median/network{k}.rs"
+        with open(path, "w") as out, contextlib.redirect_stdout(out):
+            print(f"//! Min/max networks for the {k}×{k} median, generated by")
+            print("//! `scripts/median-networks.py` (do not edit; see that script for the method).")
+            print(f"//! Each network was checked on all its 0–1 inputs ({cases} cases), and the")
+            print(f"//! composition on {whole} 0–1 inputs with sorted columns.")
+            print("//! Each function is one loop over whole rows, which the compiler vectorises.")
+            print()
+            print("use super::network::Networks;")
+            print()
+            per_two = emit(k, nets, cases)
+        print(f"{path}: {per_two} ops per two medians, {cases} part cases, {whole} whole", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
