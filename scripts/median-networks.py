@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generates the k x k median networks (k = 5, 7) in crates/core/src/median/networkK.rs.
+"""Generates the k x k median networks (k = 5, 7, 9) in crates/core/src/median/networkK.rs.
 
 The k x k window at column x is k sorted columns x..x+k-1. Two neighbouring
 windows (x and x+1) share the k-1 columns x+1..x+k-1; of their k(k-1) values
@@ -19,7 +19,7 @@ Each network is built from Batcher's odd-even merge with every comparator
 output that no wanted rank depends on removed. Each network is checked on all
 its 0-1 inputs (sorted where its inputs are sorted; the 0-1 principle: a
 min/max network right for those is right for all values), and the composition
-on all 0-1 inputs with sorted columns for k = 5 and on random ones for k = 7.
+on all 0-1 inputs with sorted columns for k = 5 and on random ones for k = 7, 9.
 
 They are emitted as three loops over whole rows: `sort`, `pair`, and
 `medians` (shared and both selects), each taking one argument per row so that
@@ -304,7 +304,7 @@ def main():
     import contextlib
     import random
 
-    for k in (5, 7):
+    for k in (5, 7, 9):
         nets = [sorter(k), pair(k), shared(k), select(k)]
         cases = check_parts(k, nets)
         col = zero_one(0, k)

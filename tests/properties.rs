@@ -37,7 +37,7 @@ proptest! {
     #[test]
     fn median_equals_reference((img, pad) in images(48), k_seed in any::<proptest::sample::Index>()) {
         let ks: Vec<usize> = (0..=(2 * img.width.max(img.height) + 3).min(255) / 2).map(|i| 2 * i + 1).collect();
-        for k in [1, 3, 5, 7, ks[k_seed.index(ks.len())]] {
+        for k in [1, 3, 5, 7, 9, ks[k_seed.index(ks.len())]] {
             let got = run(&img, pad, |s, d| {
                 let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
                 median(s, d, k, &mut scratch).unwrap();
@@ -48,7 +48,7 @@ proptest! {
 
     #[test]
     fn median_equals_reference_across_strips((img, pad) in wide_images(), k_seed in 3usize..=20) {
-        for k in [7, 2 * k_seed + 1] {
+        for k in [5, 7, 9, 11, 2 * k_seed + 1] {
             let got = run(&img, pad, |s, d| {
                 let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
                 median(s, d, k, &mut scratch).unwrap();

@@ -52,7 +52,8 @@ pub fn images(max: usize) -> impl Strategy<Value = (Gray, usize)> {
     sized(1..=max, 1..=max)
 }
 
-/// Frames wider than the median's 96-column strips, so strip edges are crossed.
+/// Frames wider than the median's 96-column strips, so strip edges are crossed
+/// (and the even/odd split of the network medians sees many widths).
 pub fn wide_images() -> impl Strategy<Value = (Gray, usize)> {
     sized(90..=330, 1..=9)
 }

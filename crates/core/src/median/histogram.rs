@@ -1,4 +1,4 @@
-//! Perreault–Hébert constant-time median for k ≥ 9 (any odd k ≥ 3 works).
+//! Perreault–Hébert constant-time median for k ≥ 11 (any odd k ≥ 3 works).
 //!
 //! Every column keeps a histogram of the `k` pixels above and below the current
 //! row, at two levels: coarse (16 bins of 16 values) and fine (16 segments of 16
@@ -61,7 +61,7 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     n * CHUNKS * SEG + 2 * n
 }
 
-/// Median for odd `k` ≥ 3 (used from 9); about 100 instructions per pixel whatever `k`.
+/// Median for odd `k` ≥ 3 (used from 11); about 100 instructions per pixel whatever `k`.
 pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     let w = src.width();
     let n = strip_columns(w, k);

@@ -6,18 +6,19 @@
 //! algorithm that is fastest for it:
 //!
 //! * k = 1 copies;
-//! * k = 3, 5, 7: sorting networks over whole rows (`network.rs`): columns of
+//! * k = 3 to 9: sorting networks over whole rows (`network.rs`): columns of
 //!   the window are sorted once per row and shared by neighbouring pixels;
 //!   at k = 3 a pruned selection network runs on 16 pixels at a time, at
-//!   k = 5 and 7 generated merge networks (`network5.rs`, `network7.rs`) share
-//!   the work of two neighbouring windows on their common columns;
-//! * k ≥ 9: Perreault–Hébert constant-time median (`histogram.rs`): per-column
+//!   k = 5, 7, 9 generated merge networks (`network5.rs` …) share the work of
+//!   two neighbouring windows on their common columns;
+//! * k ≥ 11: Perreault–Hébert constant-time median (`histogram.rs`): per-column
 //!   histograms with a coarse (16-bin) and fine (256-bin) level, updated lazily.
 
 mod histogram;
 mod network;
 mod network5;
 mod network7;
+mod network9;
 
 use crate::frame::same_size;
 use crate::{Error, Frame, FrameMut};
@@ -38,16 +39,16 @@ pub fn check_kernel(k: usize) -> Result<(), Error> {
 pub const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
         0..=2 => 0,
-        3 | 5 | 7 => network::scratch_len(width, k),
+        3 | 5 | 7 | 9 => network::scratch_len(width, k),
         _ => histogram::scratch_len(width, k),
     }
 }
 
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
-/// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5 and 158 at
-/// k = 7 (on 16 pixels at once), a constant of about 100 instructions for
-/// k ≥ 9. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
+/// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
+/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 100
+/// instructions for k ≥ 11. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
@@ -72,6 +73,7 @@ pub fn median(
         3 => network::median3(src, dst, scratch),
         5 => network::shared(src, dst, scratch, &network5::NETWORKS),
         7 => network::shared(src, dst, scratch, &network7::NETWORKS),
+        9 => network::shared(src, dst, scratch, &network9::NETWORKS),
         _ => histogram::median(src, dst, k, scratch),
     }
     Ok(())

@@ -1,14 +1,14 @@
-//! Sorting-network medians for k = 3 and k = 5.
+//! Sorting-network medians for k = 3 to 9.
 //!
 //! Per output row, each window column is sorted once into `k` rank rows
 //! (`ranks[i][x]` is the i-th smallest of column x), padded by `k / 2`
 //! replicated columns on each side. The median then only combines sorted
 //! columns: for k = 3 the median of (max of minima, median of medians, min of
 //! maxima), which is exact, run on [`LANES`] pixels at once as fixed-size
-//! arrays that the compiler turns into vector min/max instructions; for k = 5
-//! the generated merge networks of [`network5`], where two neighbouring
-//! windows share the work on their four common columns, run as loops over
-//! whole rows of even and odd columns.
+//! arrays that the compiler turns into vector min/max instructions; for k = 5,
+//! 7 and 9 the generated merge networks of `network5.rs` … `network9.rs`,
+//! where two neighbouring windows share the work on their k − 1 common
+//! columns, run as loops over whole rows of even and odd columns.
 
 use crate::{Frame, FrameMut};
 
@@ -139,8 +139,8 @@ type Rows<'a, const N: usize> = [&'a [u8]; N];
 /// `N` writable rows of bytes.
 type RowsMut<'a, const N: usize> = [&'a mut [u8]; N];
 
-/// K×K median (K = 5, 7) from shared-column networks: per pixel 41 min/max ops
-/// at K = 5 and 126 at K = 7 after a column sort of 18 and 32.
+/// K×K median (K = 5, 7, 9) from shared-column networks: per pixel 41, 126 and
+/// 317 min/max ops after a column sort of 18, 32 and 52.
 ///
 /// Columns are sorted into rank rows as for k = 3, then split into even and
 /// odd columns, so that a vector holds 16 windows two columns apart: each such
