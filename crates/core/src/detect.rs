@@ -86,7 +86,7 @@ impl<'s> Detector<'s> {
     /// Finds `target` in `gray`; `Ok(None)` when nothing beats `config.min_count`.
     ///
     /// Uses the fused front end ([`majority`]), about 10 ops per pixel for any
-    /// median size, then [`scan`].
+    /// median size, then [`scan()`].
     pub fn detect(
         &mut self,
         gray: &Frame<'_>,

@@ -5,20 +5,23 @@
 //! ([`FrameMut`]) and takes caller-provided scratch, returning [`Error`] instead
 //! of panicking on bad arguments.
 //!
-//! Per frame: [`to_gray`] → [`median()`] → [`negate`] → threshold → [`scan()`],
+//! Per frame: [`to_gray`] → [`median()`] → [`negate()`] → threshold → [`scan()`],
 //! or the fused equivalent [`majority`] → [`scan()`] that the [`Detector`] runs.
 //!
 //! | module | what it does |
 //! |---|---|
 //! | [`frame`] | checked views over caller memory |
 //! | [`gray`] | RGB/BGR/RGBA/YUYV/UYVY to 8-bit luma |
-//! | [`median`] | k×k median, border replicate, OpenCV-identical |
-//! | [`negate`] | `255 - x`, and thresholding |
+//! | [`median`](mod@median) | k×k median, border replicate, OpenCV-identical |
+//! | [`negate`](mod@negate) | `255 - x`, and thresholding |
 //! | [`fused`] | median → negate → threshold in one pass |
 //! | [`mask`] | object masks: boxes and span-encoded shapes |
-//! | [`scan`] | the correlation scan, centroid and bounding box |
+//! | [`scan`](mod@scan) | the correlation scan, centroid and bounding box |
 //! | [`detect`] | the per-frame detector over borrowed storage |
 //! | [`steer`] | from a detection to a drive [`Command`] |
+//!
+//! No `unsafe` except one call, on x86-64 only, into the median's SSE2 rank
+//! (`median/histogram.rs`; SSE2 is in the x86-64 baseline).
 #![no_std]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
