@@ -90,9 +90,13 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 
 impl Shared {
     fn trip(&self, trip: Trip) {
+        // The reason first, so that whoever sees the latch also sees why (it
+        // used to be read as "a thread panicked" in between); then the latch,
+        // so that an `apply` racing with this either sees it or is overwritten
+        // by the STOP below.
+        lock(&self.trip).get_or_insert(trip);
         self.stopped.store(true, Ordering::SeqCst);
         let _ = self.motors.stop();
-        lock(&self.trip).get_or_insert(trip);
         self.wake.notify_all();
     }
 

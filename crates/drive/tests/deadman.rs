@@ -135,3 +135,33 @@ fn dropping_the_fail_safe_writes_stop() {
     drop(fail_safe);
     assert_eq!(recording.last(), Some(Command::Stop));
 }
+
+/// A backend whose STOP takes a while, like a slow GPIO write.
+struct SlowStop;
+
+impl Motors for SlowStop {
+    fn apply(&self, command: Command) -> Result<(), DriveError> {
+        if command == Command::Stop {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn whoever_sees_the_trip_sees_its_reason() {
+    let fail_safe =
+        std::sync::Arc::new(FailSafe::new(Box::new(SlowStop), Duration::from_secs(60)).unwrap());
+    let tripping = fail_safe.clone();
+    let thread = std::thread::spawn(move || tripping.trip(Trip::Fault("camera gone".into())));
+    // While the STOP is being written, the fail-safe is either not tripped yet
+    // or tripped for the fault, never for some other reason.
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_millis(100) {
+        if let Some(trip) = fail_safe.tripped() {
+            assert_eq!(trip, Trip::Fault("camera gone".into()));
+        }
+    }
+    thread.join().unwrap();
+    assert_eq!(fail_safe.tripped(), Some(Trip::Fault("camera gone".into())));
+}
