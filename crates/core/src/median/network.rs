@@ -60,11 +60,12 @@ fn load(row: &[u8], at: usize) -> V {
     v
 }
 
-/// Replicates the edge columns of a rank row into its padding.
+/// Replicates the edge columns of a rank row into the `r` columns either side
+/// (bytes further right only feed output lanes past the frame, never stored).
 fn pad(row: &mut [u8], width: usize, r: usize) {
     let (first, last) = (row[r], row[r + width - 1]);
     row[..r].fill(first);
-    row[r + width..].fill(last);
+    row[r + width..2 * r + width].fill(last);
 }
 
 /// Writes each tile of `LANES` output pixels of row `y`, computed by `tile(x0)`.
