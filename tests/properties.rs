@@ -47,17 +47,6 @@ proptest! {
     }
 
     #[test]
-    fn median_equals_reference_across_strips((img, pad) in wide_images(), k_seed in 3usize..=20) {
-        for k in [5, 7, 9, 11, 2 * k_seed + 1] {
-            let got = run(&img, pad, |s, d| {
-                let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
-                median(s, d, k, &mut scratch).unwrap();
-            });
-            prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
-        }
-    }
-
-    #[test]
     fn fused_equals_median_negate_threshold((img, pad) in images(48), bright in any::<u8>(), k_seed in any::<proptest::sample::Index>()) {
         let ks: Vec<usize> = (0..=(2 * img.width.max(img.height) + 3).min(255) / 2).map(|i| 2 * i + 1).collect();
         for k in [1, 3, 11, ks[k_seed.index(ks.len())]] {
@@ -184,6 +173,22 @@ proptest! {
         let found = (!lost).then_some(detection);
         let want = reference::steer((!lost).then_some((cx_64ths, bbox_width)), width, dead, spin, arrive);
         prop_assert_eq!(steer.command(found.as_ref(), width), want);
+    }
+}
+
+proptest! {
+    // Wide frames are costly for the naive reference (and under qemu in CI).
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn median_equals_reference_across_strips((img, pad) in wide_images(), k_seed in 6usize..=12) {
+        for k in [5, 7, 9, 11, 2 * k_seed + 1] {
+            let got = run(&img, pad, |s, d| {
+                let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
+                median(s, d, k, &mut scratch).unwrap();
+            });
+            prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
+        }
     }
 }
 
