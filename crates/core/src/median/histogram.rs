@@ -4,8 +4,8 @@
 //! row, at two levels: coarse (16 bins of 16 values) and fine (16 segments of 16
 //! values). Both are stored *cumulatively* within their 16 bins (entry `i`
 //! counts the bins `0..=i`), so inserting or removing a pixel is one 16-byte
-//! vector add, and finding the median bin is one vector compare and a
-//! trailing-zero count: no search loop. The window histogram is the sum of `k`
+//! vector add, and finding the median bin is one vector compare and a count
+//! of the bins at or below the median's rank: no search loop. The window histogram is the sum of `k`
 //! column histograms: its coarse level slides along the row by adding the
 //! entering column and subtracting the leaving one; a fine segment is brought
 //! up to date only when the median falls into it (lazily, from where it was
@@ -13,9 +13,11 @@
 //! exceed k ≤ 255, so column histograms are bytes; window counts are `u16`.
 //!
 //! The frame is processed in vertical strips of [`STRIP`] output columns, so
-//! the column histograms of a strip (272 bytes each, `k − 1` extra columns for
-//! the borders) stay in the L1 cache. A strip's border columns are read from
-//! the padded copies of the leaving and entering rows, which also makes the
+//! scratch does not grow with the frame width and a strip's column histograms
+//! (272 bytes each, `k − 1` extra columns for the borders: 43 KB at k = 63) fit
+//! in a 48 KB L1 cache; against one strip per frame the measured times were
+//! within this machine's noise. A strip's border columns are read from the
+//! padded copies of the leaving and entering rows, which also makes the
 //! replicate border free inside the loops.
 
 use crate::{Frame, FrameMut};
@@ -61,80 +63,68 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     n * CHUNKS * SEG + 2 * n
 }
 
-/// Median for odd `k` ≥ 3 (used from 11); about 100 instructions per pixel whatever `k`.
+/// Median for odd `k` ≥ 3 (used from 11); about 130 x86-64 instructions per
+/// pixel whatever `k` (counted with `qemu-x86_64` at k = 11).
 pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     let w = src.width();
     let n = strip_columns(w, k);
     let (hist, lines) = scratch[..scratch_len(w, k)].split_at_mut(n * CHUNKS * SEG);
     let (bins, _) = hist.as_chunks_mut::<SEG>();
     let (cols, _) = bins.as_chunks_mut::<CHUNKS>();
-    let (leaving, entering) = lines.split_at_mut(n);
     let mut x0 = 0;
     while x0 < w {
         let x1 = (x0 + STRIP).min(w);
-        let strip = Strip {
-            x0,
-            r: k / 2,
-            cols: &mut cols[..x1 - x0 + k - 1],
-        };
-        strip.run(src, dst, leaving, entering, x1);
+        strip(src, dst, k / 2, x0, &mut cols[..x1 - x0 + k - 1], lines);
         x0 = x1;
     }
 }
 
-/// Output columns `x0..` of the frame and the histograms of the columns from `x0 − r`.
-struct Strip<'s> {
-    x0: usize,
+/// Writes the median of output columns `x0..` of every row, as many as the
+/// column histograms `cols` (from column `x0 − r`) cover; `lines` holds two
+/// padded rows of `cols.len()` bytes.
+fn strip(
+    src: &Frame<'_>,
+    dst: &mut FrameMut<'_>,
     r: usize,
-    cols: &'s mut [Column],
-}
-
-impl Strip<'_> {
-    /// Writes the median of output columns `x0..x1` of every row.
-    fn run(
-        self,
-        src: &Frame<'_>,
-        dst: &mut FrameMut<'_>,
-        leaving: &mut [u8],
-        entering: &mut [u8],
-        x1: usize,
-    ) {
-        let Strip { x0, r, cols } = self;
-        let n = cols.len();
-        let (leaving, entering) = (&mut leaving[..n], &mut entering[..n]);
-        let start = x0 as isize - r as isize;
-        let ri = r as isize;
-        cols.fill([[0; SEG]; CHUNKS]);
-        for dy in -ri..=ri {
-            pad(src.row_clamped(dy), start, entering);
-            for (col, &v) in cols.iter_mut().zip(entering.iter()) {
-                insert(col, v);
+    x0: usize,
+    cols: &mut [Column],
+    lines: &mut [u8],
+) {
+    let n = cols.len();
+    let x1 = x0 + n - 2 * r;
+    let (leaving, entering) = lines[..2 * n].split_at_mut(n);
+    let start = x0 as isize - r as isize;
+    let ri = r as isize;
+    cols.fill([[0; SEG]; CHUNKS]);
+    for dy in -ri..=ri {
+        pad(src.row_clamped(dy), start, entering);
+        for (col, &v) in cols.iter_mut().zip(entering.iter()) {
+            insert(col, v);
+        }
+    }
+    // The median is the smallest value with more than `half` pixels at or below it.
+    let k = 2 * r + 1;
+    let half = (k * k / 2) as u16;
+    for y in 0..src.height() {
+        let yi = y as isize;
+        if y > 0 {
+            pad(src.row_clamped(yi - ri - 1), start, leaving);
+            pad(src.row_clamped(yi + ri), start, entering);
+            for ((col, &o), &i) in cols.iter_mut().zip(leaving.iter()).zip(entering.iter()) {
+                remove(col, o);
+                insert(col, i);
             }
         }
-        // The median is the smallest value with more than `half` pixels at or below it.
-        let k = 2 * r + 1;
-        let half = (k * k / 2) as u16;
-        for y in 0..src.height() {
-            let yi = y as isize;
-            if y > 0 {
-                pad(src.row_clamped(yi - ri - 1), start, leaving);
-                pad(src.row_clamped(yi + ri), start, entering);
-                for ((col, &o), &i) in cols.iter_mut().zip(leaving.iter()).zip(entering.iter()) {
-                    remove(col, o);
-                    insert(col, i);
-                }
-            }
-            let out = &mut dst.row_mut(y)[x0..x1];
-            #[cfg(target_arch = "x86_64")]
-            #[allow(unsafe_code)]
-            // SAFETY: `row` enables only SSE2, which is in the x86-64 baseline:
-            // every x86-64 CPU has it and this build already assumes it.
-            unsafe {
-                row(cols, r, half, out)
-            };
-            #[cfg(not(target_arch = "x86_64"))]
-            row(cols, r, half, out);
-        }
+        let out = &mut dst.row_mut(y)[x0..x1];
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        // SAFETY: `row` enables only SSE2, which is in the x86-64 baseline:
+        // every x86-64 CPU has it and this build already assumes it.
+        unsafe {
+            row(cols, r, half, out)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        row(cols, r, half, out);
     }
 }
 

@@ -47,7 +47,7 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
-/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 100
+/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 130
 /// instructions for k ≥ 11. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
