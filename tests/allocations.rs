@@ -1,22 +1,36 @@
-//! A loop over frames allocates nothing: the detector and the steering run
-//! under a counting global allocator, and the count must not move.
+//! Loops over frames allocate nothing: the detector and the steering, and a
+//! camera streaming GREY, YUYV or UYVY frames once the caller's buffer has
+//! grown, run under a counting global allocator, and the count must not move.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
+use homing_capture::camera::{CameraConfig, Device, Filled, StreamFormat};
 use homing_capture::synthetic::Scene;
+use homing_capture::{Camera, CaptureError, FrameSource};
 use homing_core::{Config, Detector, Frame, FrameMut, Steer, Target};
 
 /// The system allocator, counting every allocation.
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so tests running in parallel do not count each other.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Counts one allocation on this thread (not during its teardown).
+fn count() {
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
 
 // SAFETY: forwards every call unchanged to the system allocator; the counter
-// is a relaxed atomic that allocates nothing.
+// is a const-initialised thread-local `Cell`, which allocates nothing.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract for `alloc` is passed on as is.
         unsafe { System.alloc(layout) }
     }
@@ -25,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract for `realloc` is passed on as is.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -34,8 +48,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Allocations made on this thread so far.
 fn allocations() -> usize {
-    ALLOCATIONS.load(Ordering::Relaxed)
+    ALLOCATIONS.with(Cell::get)
 }
 
 #[test]
@@ -85,4 +100,118 @@ fn the_detector_and_steering_allocate_nothing_per_frame() {
     assert_eq!(allocations() - before, 0, "allocations in the frame loop");
     // The loop did real work: the object is in every frame.
     assert_eq!(found, 12);
+}
+
+const BUFFERS: usize = 4;
+
+/// A driver that fills the buffers round-robin, one new frame per wait, with
+/// all its memory allocated up front.
+struct Steady {
+    path: PathBuf,
+    format: StreamFormat,
+    buffers: Vec<Vec<u8>>,
+    driver_owns: [bool; BUFFERS],
+    next: usize,
+    sequence: u32,
+    pending: bool,
+}
+
+impl Steady {
+    fn new(fourcc: [u8; 4], width: u32, height: u32, stride: u32) -> Self {
+        let len = (stride * height) as usize;
+        Steady {
+            path: PathBuf::from("/dev/video-steady"),
+            format: StreamFormat {
+                fourcc,
+                width,
+                height,
+                stride,
+                fps: Some(30.0),
+            },
+            buffers: (0..BUFFERS)
+                .map(|b| (0..len).map(|i| (i * 7 + b) as u8).collect())
+                .collect(),
+            driver_owns: [false; BUFFERS],
+            next: 0,
+            sequence: 0,
+            pending: false,
+        }
+    }
+}
+
+impl Device for Steady {
+    fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn start(&mut self, _: &CameraConfig) -> Result<StreamFormat, CaptureError> {
+        self.driver_owns = [true; BUFFERS];
+        Ok(self.format)
+    }
+
+    fn stop(&mut self) {
+        self.driver_owns = [false; BUFFERS];
+    }
+
+    fn wait(&mut self, _: Duration) -> io::Result<bool> {
+        self.pending = true;
+        Ok(true)
+    }
+
+    fn dequeue(&mut self) -> io::Result<Option<Filled>> {
+        let index = self.next;
+        if !std::mem::take(&mut self.pending) || !self.driver_owns[index] {
+            return Ok(None);
+        }
+        self.driver_owns[index] = false;
+        self.next = (index + 1) % BUFFERS;
+        self.sequence += 1;
+        Ok(Some(Filled {
+            index,
+            bytesused: self.buffers[index].len(),
+            sequence: self.sequence,
+            timestamp: Duration::from_millis(self.sequence as u64 * 33),
+            error: false,
+        }))
+    }
+
+    fn buffer(&self, index: usize) -> &[u8] {
+        &self.buffers[index]
+    }
+
+    fn queue(&mut self, index: usize) -> io::Result<()> {
+        self.driver_owns[index] = true;
+        Ok(())
+    }
+}
+
+#[test]
+fn packed_camera_frames_allocate_nothing() {
+    // The counter does count.
+    let before = allocations();
+    std::hint::black_box(Vec::<u8>::with_capacity(1));
+    assert_eq!(allocations() - before, 1);
+
+    for (fourcc, stride) in [(*b"GREY", 640), (*b"YUYV", 1280 + 64), (*b"UYVY", 1280)] {
+        let name = String::from_utf8_lossy(&fourcc).into_owned();
+        let device = Steady::new(fourcc, 640, 480, stride);
+        let mut camera = Camera::with_device(device, CameraConfig::default()).unwrap();
+        let mut frame = Vec::new();
+        // The first frame grows the caller's buffer.
+        camera.next_frame(&mut frame).unwrap();
+        let before = allocations();
+        let mut last = 0;
+        for _ in 0..30 {
+            let info = camera.next_frame(&mut frame).unwrap();
+            assert_eq!((info.width, info.height, info.dropped), (640, 480, 0));
+            last = info.sequence;
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{name}: allocations in 30 frames"
+        );
+        assert_eq!(last, 30, "{name}");
+        assert_eq!(frame.len(), 640 * 480, "{name}");
+    }
 }
