@@ -36,9 +36,8 @@ import sys
 class Net:
     """A straight-line min/max program over named inputs."""
 
-    def __init__(self, inputs):
+    def __init__(self):
         self.ops = []  # (name, 'min'|'max', a, b)
-        self.inputs = inputs
 
     def minmax(self, a, b):
         lo, hi = f"t{len(self.ops)}", f"t{len(self.ops) + 1}"
@@ -85,7 +84,7 @@ def evaluate(ops, env):
 
 def sorter(k):
     rows = [f"r[{i}]" for i in range(k)]
-    net = Net(rows)
+    net = Net()
 
     def msort(xs):
         if len(xs) <= 1:
@@ -99,14 +98,14 @@ def sorter(k):
 
 def pair(k):
     a, b = [f"a[{i}]" for i in range(k)], [f"b[{i}]" for i in range(k)]
-    net = Net(a + b)
+    net = Net()
     out = net.merge(a, b)
     return net.pruned(out), out
 
 
 def shared(k):
     lists = [[f"p{j}[{i}]" for i in range(2 * k)] for j in range((k - 1) // 2)]
-    net = Net([v for lst in lists for v in lst])
+    net = Net()
     merged = lists[0]
     for lst in lists[1:]:
         merged = net.merge(merged, lst)
@@ -117,7 +116,7 @@ def shared(k):
 
 def select(k):
     s, c = [f"s[{i}]" for i in range(k + 1)], [f"c[{i}]" for i in range(k)]
-    net = Net(s + c)
+    net = Net()
     out = [net.merge(s, c)[k]]
     return net.pruned(out), out
 
@@ -132,9 +131,17 @@ def bind(name, values):
     return {f"{name}[{i}]": v for i, v in enumerate(values)}
 
 
-def zero_one(n, length_sorted):
+def zero_one(length):
     """Every sorted 0-1 list of the given length."""
-    return [[0] * (length_sorted - ones) + [1] * ones for ones in range(length_sorted + 1)]
+    return [[0] * (length - ones) + [1] * ones for ones in range(length + 1)]
+
+
+def bind_pairs(pairs):
+    """The inputs of `shared`: merged pair j as p{j}[..]."""
+    env = {}
+    for j, p in enumerate(pairs):
+        env |= bind(f"p{j}", p)
+    return env
 
 
 def check_parts(k, nets):
@@ -144,18 +151,15 @@ def check_parts(k, nets):
     for rows in itertools.product([0, 1], repeat=k):
         assert run(sort, bind("r", rows)) == sorted(rows)
         cases += 1
-    col = zero_one(0, k)
+    col = zero_one(k)
     for a, b in itertools.product(col, repeat=2):
         assert run(merge, bind("a", a) | bind("b", b)) == sorted(a + b)
         cases += 1
     m = k * k // 2
-    for lists in itertools.product(zero_one(0, 2 * k), repeat=(k - 1) // 2):
-        env = {}
-        for j, lst in enumerate(lists):
-            env |= bind(f"p{j}", lst)
-        assert run(middle, env) == sorted(v for lst in lists for v in lst)[m - k : m + 1]
+    for lists in itertools.product(zero_one(2 * k), repeat=(k - 1) // 2):
+        assert run(middle, bind_pairs(lists)) == sorted(v for lst in lists for v in lst)[m - k : m + 1]
         cases += 1
-    for s, c in itertools.product(zero_one(0, k + 1), col):
+    for s, c in itertools.product(zero_one(k + 1), col):
         assert run(choose, bind("s", s) | bind("c", c)) == [sorted(s + c)[k]]
         cases += 1
     return cases
@@ -167,13 +171,10 @@ def check_whole(k, nets, columns):
     m = k * k // 2
     for cols in columns:
         pairs = [run(merge, bind("a", cols[i]) | bind("b", cols[i + 1])) for i in range(1, k, 2)]
-        env = {}
-        for j, p in enumerate(pairs):
-            env |= bind(f"p{j}", p)
-        six = run(middle, env)
+        candidates = run(middle, bind_pairs(pairs))
         for window, own in ((cols[0:k], cols[0]), (cols[1 : k + 1], cols[k])):
             want = sorted(v for col in window for v in col)[m]
-            assert run(choose, bind("s", six) | bind("c", own)) == [want], (cols, own)
+            assert run(choose, bind("s", candidates) | bind("c", own)) == [want], (cols, own)
 
 
 def body(ops, rename, prefix):
@@ -246,22 +247,27 @@ def rows_fn(name, groups, n_from, lines, stores):
     print("}")
 
 
-def emit(k, nets, checked):
+def emit_loop(name, doc, groups, net, out):
+    """A row loop running `net` with its results stored in rows `out`."""
+    ops, results = net
+    lines, ref = body(ops, indexed, "t")
+    wrapper(name, f"{doc} ({len(ops)} ops each).", groups)
+    rows_fn(name, groups, f"{out}_0", lines, [f"        {out}_{i}[l] = {ref(o)};" for i, o in enumerate(results)])
+    print()
+
+
+def emit(k, nets):
     sort, merge, middle, choose = nets
     h = (k - 1) // 2
     m = 2 * k
-    # sort
-    lines, ref = body(sort[0], indexed, "t")
-    groups = [("r", k, False), ("s", k, True)]
-    wrapper("sort", f"Sorts the rows `r` column by column into the rank rows `s` ({len(sort[0])} ops each).", groups)
-    rows_fn("sort", groups, "s_0", lines, [f"        s_{i}[l] = {ref(o)};" for i, o in enumerate(sort[1])])
-    print()
-    # pair
-    lines, ref = body(merge[0], indexed, "t")
-    groups = [("a", k, False), ("b", k, False), ("m", m, True)]
-    wrapper("pair", f"Merges sorted columns `a` and `b` at every index into `m` ({len(merge[0])} ops each).", groups)
-    rows_fn("pair", groups, "m_0", lines, [f"        m_{i}[l] = {ref(o)};" for i, o in enumerate(merge[1])])
-    print()
+    emit_loop("sort", "Sorts the rows `r` column by column into the rank rows `s`", [("r", k, False), ("s", k, True)], sort, "s")
+    emit_loop(
+        "pair",
+        "Merges sorted columns `a` and `b` at every index into `m`",
+        [("a", k, False), ("b", k, False), ("m", m, True)],
+        merge,
+        "m",
+    )
     # medians
     shared_lines, shared_ref = body(middle[0], indexed, "s")
     candidates = [shared_ref(o) for o in middle[1]]
@@ -307,7 +313,7 @@ def main():
     for k in (5, 7, 9):
         nets = [sorter(k), pair(k), shared(k), select(k)]
         cases = check_parts(k, nets)
-        col = zero_one(0, k)
+        col = zero_one(k)
         if k == 5:
             columns = itertools.product(col, repeat=k + 1)
             whole = f"all {len(col) ** (k + 1)}"
@@ -326,7 +332,7 @@ def main():
             print()
             print("use super::network::Networks;")
             print()
-            per_two = emit(k, nets, cases)
+            per_two = emit(k, nets)
         print(f"{path}: {per_two} ops per two medians, {cases} part cases, {whole} whole", file=sys.stderr)
 
 
