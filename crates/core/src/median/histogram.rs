@@ -5,12 +5,14 @@
 //! values). Both are stored *cumulatively* within their 16 bins (entry `i`
 //! counts the bins `0..=i`), so inserting or removing a pixel is one 16-byte
 //! vector add, and finding the median bin is one vector compare and a count
-//! of the bins at or below the median's rank: no search loop. The window histogram is the sum of `k`
-//! column histograms: its coarse level slides along the row by adding the
-//! entering column and subtracting the leaving one; a fine segment is brought
-//! up to date only when the median falls into it (lazily, from where it was
-//! last used, or summed afresh when that is cheaper). Column counts never
-//! exceed k ≤ 255, so column histograms are bytes; window counts are `u16`.
+//! of the bins at or below the median's rank: no search loop. The window
+//! histogram is the sum of `k` column histograms: its coarse level slides along
+//! the row by adding the entering column and subtracting the leaving one; a
+//! fine segment is brought up to date only when the median falls into it
+//! (lazily, from where it was last used, or summed afresh when that is
+//! cheaper). Column counts never exceed k ≤ 255, so column histograms are
+//! bytes; window counts are bytes too up to k = 15 (one vector op per update,
+//! 115 instructions per pixel against 130 with `u16` counts) and `u16` above.
 //!
 //! The frame is processed in vertical strips of [`STRIP`] output columns, so
 //! scratch does not grow with the frame width and a strip's column histograms
@@ -33,8 +35,6 @@ const STRIP: usize = 96;
 type Bins = [u8; SEG];
 /// A column's histogram: `[0]` is the coarse level, `[1 + c]` fine segment `c`.
 type Column = [Bins; CHUNKS];
-/// A window's cumulative counts over 16 bins.
-type Counts = [u16; SEG];
 
 /// `STEP[b]` adds one pixel in bin `b` to cumulative counts: 1 from `b` on.
 const STEP: [Bins; SEG] = {
@@ -63,8 +63,8 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     n * CHUNKS * SEG + 2 * n
 }
 
-/// Median for odd `k` ≥ 3 (used from 11); about 130 x86-64 instructions per
-/// pixel whatever `k` (counted with `qemu-x86_64` at k = 11).
+/// Median for odd `k` ≥ 3 (used from 11); about 115 x86-64 instructions per
+/// pixel up to k = 15 and 130 above, whatever `k` (counted with `qemu-x86_64`).
 pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     let w = src.width();
     let n = strip_columns(w, k);
@@ -116,48 +116,44 @@ fn strip(
             }
         }
         let out = &mut dst.row_mut(y)[x0..x1];
-        #[cfg(target_arch = "x86_64")]
-        #[allow(unsafe_code)]
-        // SAFETY: `row` enables only SSE2, which is in the x86-64 baseline:
-        // every x86-64 CPU has it and this build already assumes it.
-        unsafe {
-            row(cols, r, half, out)
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        row(cols, r, half, out);
+        // A window sum covers at most k + 1 columns of at most k each.
+        if k * (k + 1) <= u8::MAX as usize {
+            row::<[u8; SEG]>(cols, r, half, out);
+        } else {
+            row::<[u16; SEG]>(cols, r, half, out);
+        }
     }
 }
 
 /// Writes one row's medians into `out` from the column histograms `cols`
 /// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
-#[cfg_attr(target_arch = "x86_64", target_feature(enable = "sse2"))]
-fn row(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
+fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let k = 2 * r + 1;
-    let mut window_coarse: Counts = [0; SEG];
+    let mut window_coarse = C::ZERO;
     // The fine segment in use is kept in `seg`; the others wait in `parked`,
     // each current as of column `current[c]` (`usize::MAX`: never summed).
     // Catching a parked segment up costs two column ops per step, summing it
     // afresh costs k: catch up only while the gap is at most r.
-    let mut parked = [[0u16; SEG]; COARSE];
+    let mut parked = [C::ZERO; COARSE];
     let mut current = [usize::MAX; COARSE];
     let mut active = COARSE;
-    let mut seg: Counts = [0; SEG];
+    let mut seg = C::ZERO;
     for col in &cols[..k - 1] {
-        add(&mut window_coarse, &col[0]);
+        window_coarse.add(&col[0]);
     }
     let entering = &cols[k - 1..];
     for (j, (px, enter)) in out.iter_mut().zip(entering).enumerate() {
-        add(&mut window_coarse, &enter[0]);
+        window_coarse.add(&enter[0]);
         let leave = j.checked_sub(1).and_then(|l| cols.get(l));
         if let Some(leave) = leave {
-            sub(&mut window_coarse, &leave[0]);
+            window_coarse.sub(&leave[0]);
         }
-        let c = rank(&window_coarse, half);
-        let below = if c == 0 { 0 } else { window_coarse[c - 1] };
+        let c = window_coarse.rank(half);
+        let below = if c == 0 { 0 } else { window_coarse.at(c - 1) };
         if c == active {
-            add(&mut seg, &enter[1 + c]);
+            seg.add(&enter[1 + c]);
             if let Some(leave) = leave {
-                sub(&mut seg, &leave[1 + c]);
+                seg.sub(&leave[1 + c]);
             }
         } else {
             if let (Some(p), Some(at)) = (parked.get_mut(active), current.get_mut(active)) {
@@ -166,22 +162,22 @@ fn row(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
             }
             let last = current[c];
             if last == usize::MAX || j - last > r {
-                seg = [0; SEG];
+                seg = C::ZERO;
                 for col in cols.get(j..j + k).unwrap_or(&[]) {
-                    add(&mut seg, &col[1 + c]);
+                    seg.add(&col[1 + c]);
                 }
             } else {
                 seg = parked[c];
                 let leaving = cols.get(last..j).unwrap_or(&[]);
                 let entering = entering.get(last + 1..=j).unwrap_or(&[]);
                 for (enter, leave) in entering.iter().zip(leaving) {
-                    add(&mut seg, &enter[1 + c]);
-                    sub(&mut seg, &leave[1 + c]);
+                    seg.add(&enter[1 + c]);
+                    seg.sub(&leave[1 + c]);
                 }
             }
             active = c;
         }
-        *px = (c * SEG + rank(&seg, half - below)) as u8;
+        *px = (c * SEG + seg.rank(half - below)) as u8;
     }
 }
 
@@ -224,52 +220,135 @@ fn remove(col: &mut Column, v: u8) {
     }
 }
 
-/// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
-#[cfg(not(target_arch = "x86_64"))]
-#[inline(always)]
-fn rank(cumulative: &Counts, limit: u16) -> usize {
-    let mut n = 0u8;
-    for &v in cumulative {
-        n += u8::from(v <= limit);
-    }
-    usize::from(n).min(SEG - 1)
+/// A window's cumulative counts over 16 bins (entry `i` counts bins `0..=i`).
+trait Counts: Copy {
+    /// No pixels.
+    const ZERO: Self;
+    /// Adds a column's cumulative counts.
+    fn add(&mut self, col: &Bins);
+    /// Subtracts a column's cumulative counts.
+    fn sub(&mut self, col: &Bins);
+    /// The cumulative count of `bin`.
+    fn at(&self, bin: usize) -> u16;
+    /// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
+    fn rank(&self, limit: u16) -> usize;
 }
 
-/// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
-///
-/// Cumulative counts never fall, so the bins at or below `limit` are a prefix
-/// and their number is the trailing ones of the SSE2 compare mask: a bit scan
-/// where portable code pays for a 12-instruction software popcount (x86-64
-/// baseline has no POPCNT).
+/// Bytes, while a window sum stays below 256 (k ≤ 15): one vector op per add.
+impl Counts for [u8; SEG] {
+    const ZERO: Self = [0; SEG];
+
+    #[inline(always)]
+    fn add(&mut self, col: &Bins) {
+        for (a, &c) in self.iter_mut().zip(col) {
+            *a += c;
+        }
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, col: &Bins) {
+        for (a, &c) in self.iter_mut().zip(col) {
+            *a -= c;
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, bin: usize) -> u16 {
+        self[bin].into()
+    }
+
+    #[inline(always)]
+    fn rank(&self, limit: u16) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        // SAFETY: `rank8` enables only SSE2, which is in the x86-64 baseline:
+        // every x86-64 CPU has it and this build already assumes it.
+        let n = unsafe { rank8(self, limit as u8) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let n = usize::from(
+            self.iter()
+                .map(|&v| u8::from(u16::from(v) <= limit))
+                .sum::<u8>(),
+        );
+        n.min(SEG - 1)
+    }
+}
+
+/// Words, for k ≥ 17.
+impl Counts for [u16; SEG] {
+    const ZERO: Self = [0; SEG];
+
+    #[inline(always)]
+    fn add(&mut self, col: &Bins) {
+        for (a, &c) in self.iter_mut().zip(col) {
+            *a += u16::from(c);
+        }
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, col: &Bins) {
+        for (a, &c) in self.iter_mut().zip(col) {
+            *a -= u16::from(c);
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, bin: usize) -> u16 {
+        self[bin]
+    }
+
+    #[inline(always)]
+    fn rank(&self, limit: u16) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        // SAFETY: `rank16` enables only SSE2, which is in the x86-64 baseline:
+        // every x86-64 CPU has it and this build already assumes it.
+        let n = unsafe { rank16(self, limit) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let n = usize::from(self.iter().map(|&v| u8::from(v <= limit)).sum::<u8>());
+        n.min(SEG - 1)
+    }
+}
+
+// Cumulative counts never fall, so the bins at or below a limit are a prefix,
+// and their number is the trailing ones of an SSE2 compare mask: a bit scan
+// where portable code pays for a 12-instruction software popcount (the x86-64
+// baseline has no POPCNT). `v <= limit` exactly when `v − limit` saturates to 0.
+
+/// The number of leading bins whose count is at most `limit`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "sse2")]
-fn rank(cumulative: &Counts, limit: u16) -> usize {
+fn rank8(counts: &[u8; SEG], limit: u8) -> usize {
+    use core::arch::x86_64::{
+        _mm_cmpeq_epi8, _mm_movemask_epi8, _mm_set1_epi8, _mm_set_epi8, _mm_setzero_si128,
+        _mm_subs_epu8,
+    };
+    let c = counts.map(|v| v as i8);
+    let v = _mm_set_epi8(
+        c[15], c[14], c[13], c[12], c[11], c[10], c[9], c[8], c[7], c[6], c[5], c[4], c[3], c[2],
+        c[1], c[0],
+    );
+    let le = _mm_cmpeq_epi8(
+        _mm_subs_epu8(v, _mm_set1_epi8(limit as i8)),
+        _mm_setzero_si128(),
+    );
+    (_mm_movemask_epi8(le) as u32).trailing_ones() as usize
+}
+
+/// The number of leading bins whose count is at most `limit`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn rank16(counts: &[u16; SEG], limit: u16) -> usize {
     use core::arch::x86_64::{
         _mm_cmpeq_epi16, _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_set_epi16,
         _mm_setzero_si128, _mm_subs_epu16,
     };
-    let c = cumulative.map(|v| v as i16);
+    let c = counts.map(|v| v as i16);
     let lo = _mm_set_epi16(c[7], c[6], c[5], c[4], c[3], c[2], c[1], c[0]);
     let hi = _mm_set_epi16(c[15], c[14], c[13], c[12], c[11], c[10], c[9], c[8]);
     let l = _mm_set1_epi16(limit as i16);
     let zero = _mm_setzero_si128();
-    // v <= limit exactly when v − limit saturates to 0.
     let le_lo = _mm_cmpeq_epi16(_mm_subs_epu16(lo, l), zero);
     let le_hi = _mm_cmpeq_epi16(_mm_subs_epu16(hi, l), zero);
-    let at_or_below = _mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)) as u32;
-    (at_or_below.trailing_ones() as usize).min(SEG - 1)
-}
-
-#[inline(always)]
-fn add(acc: &mut Counts, col: &Bins) {
-    for i in 0..SEG {
-        acc[i] += col[i] as u16;
-    }
-}
-
-#[inline(always)]
-fn sub(acc: &mut Counts, col: &Bins) {
-    for i in 0..SEG {
-        acc[i] -= col[i] as u16;
-    }
+    (_mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)) as u32).trailing_ones() as usize
 }

@@ -47,8 +47,8 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
-/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 130
-/// instructions for k ≥ 11. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
+/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 115
+/// x86-64 instructions for k = 11 to 15 and 130 above. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
