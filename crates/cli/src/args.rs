@@ -126,6 +126,9 @@ pub struct BenchArgs {
     /// Print one JSON object per stage instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also write the built-in scene to this image file, to time another tool on the same frame.
+    #[arg(long, conflicts_with = "input")]
+    pub save_scene: Option<PathBuf>,
 }
 
 /// `homing devices`.

@@ -1,0 +1,72 @@
+"""Time OpenCV's medianBlur and homing's median on the same frame, alternating.
+
+    pip install opencv-python-headless numpy
+    cargo build --release -p homing-cli && python3 scripts/opencv-median.py
+
+The frame is `homing bench`'s built-in 640x480 scene (written with
+--save-scene). Each round times OpenCV (one thread) at every k, then
+`homing bench --input` at every k; a round's ratio is homing / OpenCV, so a
+slow phase of the machine slows both sides of it. Prints, per k, the median
+over rounds of each time (µs) and of the ratio.
+"""
+import argparse
+import json
+import statistics
+import subprocess
+import tempfile
+import time
+
+import cv2
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--homing", default="target/release/homing")
+ap.add_argument("--k", type=int, nargs="+", default=[3, 5, 7, 11, 15, 21, 31])
+ap.add_argument("--rounds", type=int, default=5)
+ap.add_argument("--reps", type=int, default=30)
+args = ap.parse_args()
+
+cv2.setNumThreads(1)
+scene = tempfile.NamedTemporaryFile(suffix=".png")
+subprocess.run(
+    [args.homing, "bench", "--save-scene", scene.name, "--median", "1", "--reps", "1"],
+    check=True,
+    stdout=subprocess.DEVNULL,
+)
+src = cv2.imread(scene.name, cv2.IMREAD_GRAYSCALE)
+dst = src.copy()
+
+
+def opencv_us(k):
+    cv2.medianBlur(src, k, dst=dst)
+    samples = []
+    for _ in range(args.reps):
+        t = time.perf_counter()
+        cv2.medianBlur(src, k, dst=dst)
+        samples.append((time.perf_counter() - t) * 1e6)
+    return statistics.median(samples)
+
+
+def homing_us():
+    cmd = [args.homing, "bench", "--input", scene.name, "--reps", str(args.reps), "--json"]
+    for k in args.k:
+        cmd += ["--median", str(k)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    rows = [json.loads(line) for line in out.splitlines()]
+    return {r["k"]: r["median_us"] for r in rows if r["stage"] == "median"}
+
+
+runs = {k: [] for k in args.k}
+for _ in range(args.rounds):
+    cv = {k: opencv_us(k) for k in args.k}
+    ours = homing_us()
+    for k in args.k:
+        runs[k].append((cv[k], ours[k]))
+
+print(f"{src.shape[1]}x{src.shape[0]}, OpenCV {cv2.__version__} one thread, "
+      f"{args.rounds} rounds of {args.reps} reps, medians")
+print(f"{'k':>3} {'OpenCV µs':>10} {'homing µs':>10} {'homing/OpenCV':>14}")
+for k in args.k:
+    cv = statistics.median(c for c, _ in runs[k])
+    ours = statistics.median(h for _, h in runs[k])
+    ratio = statistics.median(h / c for c, h in runs[k])
+    print(f"{k:>3} {cv:>10.1f} {ours:>10.1f} {ratio:>14.2f}")
