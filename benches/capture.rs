@@ -1,4 +1,4 @@
-//! Camera frame decoding at 640×480: luma-only MJPEG (zune-jpeg) against the
+//! Camera frame decoding at 640×480: our luma-only MJPEG decoder against the
 //! `image` crate's full RGB decode plus our RGB → gray, and YUYV → gray.
 //!
 //!     cargo bench --bench capture

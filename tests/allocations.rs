@@ -1,6 +1,6 @@
 //! Loops over frames allocate nothing: the detector and the steering, and a
-//! camera streaming GREY, YUYV or UYVY frames once the caller's buffer has
-//! grown, run under a counting global allocator, and the count must not move.
+//! camera streaming GREY, YUYV, UYVY or MJPEG frames once the caller's buffer
+//! has grown, run under a counting global allocator, and the count must not move.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -108,6 +108,7 @@ const BUFFERS: usize = 4;
 /// all its memory allocated up front.
 struct Steady {
     path: PathBuf,
+    used: usize,
     format: StreamFormat,
     buffers: Vec<Vec<u8>>,
     driver_owns: [bool; BUFFERS],
@@ -117,9 +118,17 @@ struct Steady {
 }
 
 impl Steady {
-    fn new(fourcc: [u8; 4], width: u32, height: u32, stride: u32) -> Self {
+    /// Buffers of `stride * height` bytes, each holding `frame` at its start
+    /// (or a byte pattern when `frame` is empty); `bytesused` is its length.
+    fn new(fourcc: [u8; 4], width: u32, height: u32, stride: u32, frame: &[u8]) -> Self {
         let len = (stride * height) as usize;
+        let fill = |b: usize| -> Vec<u8> {
+            let mut buf: Vec<u8> = (0..len).map(|i| (i * 7 + b) as u8).collect();
+            buf[..frame.len()].copy_from_slice(frame);
+            buf
+        };
         Steady {
+            used: if frame.is_empty() { len } else { frame.len() },
             path: PathBuf::from("/dev/video-steady"),
             format: StreamFormat {
                 fourcc,
@@ -128,9 +137,7 @@ impl Steady {
                 stride,
                 fps: Some(30.0),
             },
-            buffers: (0..BUFFERS)
-                .map(|b| (0..len).map(|i| (i * 7 + b) as u8).collect())
-                .collect(),
+            buffers: (0..BUFFERS).map(fill).collect(),
             driver_owns: [false; BUFFERS],
             next: 0,
             sequence: 0,
@@ -168,7 +175,7 @@ impl Device for Steady {
         self.sequence += 1;
         Ok(Some(Filled {
             index,
-            bytesused: self.buffers[index].len(),
+            bytesused: self.used,
             sequence: self.sequence,
             timestamp: Duration::from_millis(self.sequence as u64 * 33),
             error: false,
@@ -185,16 +192,35 @@ impl Device for Steady {
     }
 }
 
+/// The synthetic scene as a 640×480 colour JPEG, as a camera's MJPEG frame.
+fn mjpeg_frame() -> Vec<u8> {
+    let mut gray = vec![0u8; 640 * 480];
+    Scene::default().render(&mut FrameMut::packed(&mut gray, 640, 480).unwrap());
+    let rgb: Vec<u8> = gray.iter().flat_map(|&v| [v, v / 2, 255 - v]).collect();
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 80)
+        .encode(&rgb, 640, 480, image::ExtendedColorType::Rgb8)
+        .unwrap();
+    jpeg
+}
+
 #[test]
-fn packed_camera_frames_allocate_nothing() {
+fn camera_frames_allocate_nothing() {
     // The counter does count.
     let before = allocations();
     std::hint::black_box(Vec::<u8>::with_capacity(1));
     assert_eq!(allocations() - before, 1);
 
-    for (fourcc, stride) in [(*b"GREY", 640), (*b"YUYV", 1280 + 64), (*b"UYVY", 1280)] {
+    let jpeg = mjpeg_frame();
+    for (fourcc, stride, frame) in [
+        (*b"GREY", 640, &[][..]),
+        (*b"YUYV", 1280 + 64, &[]),
+        (*b"UYVY", 1280, &[]),
+        // A JPEG shorter than the driver's buffer: bytesused counts.
+        (*b"MJPG", 1280, &jpeg),
+    ] {
         let name = String::from_utf8_lossy(&fourcc).into_owned();
-        let device = Steady::new(fourcc, 640, 480, stride);
+        let device = Steady::new(fourcc, 640, 480, stride, frame);
         let mut camera = Camera::with_device(device, CameraConfig::default()).unwrap();
         let mut frame = Vec::new();
         // The first frame grows the caller's buffer.

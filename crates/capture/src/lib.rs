@@ -18,6 +18,7 @@ pub mod camera;
 pub mod decode;
 mod error;
 pub mod files;
+mod jpeg;
 pub mod synthetic;
 pub mod video;
 

@@ -14,19 +14,8 @@ fn pgm(name: &str) -> (usize, usize, Vec<u8>) {
     (img.width() as usize, img.height() as usize, img.into_raw())
 }
 
-/// Largest and mean absolute difference.
-fn diff(a: &[u8], b: &[u8]) -> (u8, f64) {
-    assert_eq!(a.len(), b.len());
-    let d: Vec<u8> = a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).collect();
-    let max = d.iter().copied().max().unwrap_or(0);
-    (
-        max,
-        d.iter().map(|&x| x as f64).sum::<f64>() / d.len() as f64,
-    )
-}
-
 #[test]
-fn jpeg_luma_matches_libjpeg_grayscale() {
+fn jpeg_luma_is_libjpeg_grayscale_exactly() {
     let (w, h, want) = pgm("frame.pgm");
     let mut out = Vec::new();
     assert_eq!(
@@ -35,9 +24,93 @@ fn jpeg_luma_matches_libjpeg_grayscale() {
             .unwrap(),
         (w, h)
     );
-    // Two IDCTs may round differently; a wrong plane or colour would be far off.
-    let (max, mean) = diff(&out[..w * h], &want);
-    assert!(max <= 2 && mean < 0.5, "max {max}, mean {mean}");
+    // The same integer IDCT as libjpeg's: bit-identical.
+    assert_eq!(out[..w * h], want);
+}
+
+#[test]
+fn every_jpeg_layout_is_libjpeg_grayscale_exactly() {
+    // 4:2:0, 4:2:2 at 61x37, 4:4:4, restart markers, one gray component.
+    let mut decoder = Decoder::new();
+    for name in [
+        "frame",
+        "layouts/s422",
+        "layouts/s444",
+        "layouts/restart",
+        "layouts/gray",
+    ] {
+        let (w, h, want) = pgm(&format!("{name}.pgm"));
+        let mut out = Vec::new();
+        assert_eq!(
+            decoder.jpeg(&fixture(&format!("{name}.jpg")), &mut out),
+            Ok((w, h)),
+            "{name}"
+        );
+        assert_eq!(out[..w * h], want, "{name}");
+    }
+}
+
+#[test]
+fn corrupt_jpegs_are_errors_never_panics() {
+    let mut decoder = Decoder::new();
+    let mut out = Vec::new();
+    for name in [
+        "frame.jpg",
+        "layouts/restart.jpg",
+        "layouts/s422.jpg",
+        "layouts/gray.jpg",
+    ] {
+        let good = fixture(name);
+        // Every truncation: the headers or the entropy data end early.
+        let mut truncated_errors = 0;
+        for len in 0..good.len() - 2 {
+            truncated_errors += usize::from(decoder.jpeg(&good[..len], &mut out).is_err());
+        }
+        // At least everything cut before the scan data's last bytes fails.
+        assert!(
+            truncated_errors > good.len() / 2,
+            "{name}: {truncated_errors}"
+        );
+        // Random byte damage anywhere: an error or some picture, never a panic.
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..2000 {
+            let mut bad = good.clone();
+            for _ in 0..1 + seed % 4 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let at = (seed >> 16) as usize % bad.len();
+                bad[at] = (seed >> 8) as u8;
+            }
+            let _ = decoder.jpeg(&bad, &mut out);
+        }
+    }
+    // The decoder still decodes a good frame exactly after all that.
+    let (w, h, want) = pgm("frame.pgm");
+    decoder.jpeg(&fixture("frame.jpg"), &mut out).unwrap();
+    assert_eq!(out[..w * h], want);
+}
+
+#[test]
+fn unsupported_and_damaged_jpegs_say_what_is_wrong() {
+    let mut decoder = Decoder::new();
+    let mut out = Vec::new();
+    let good = fixture("layouts/restart.jpg");
+    let sof = good.windows(2).position(|m| m == [0xFF, 0xC0]).unwrap();
+    let with = |at: usize, bytes: &[u8]| {
+        let mut b = good.clone();
+        b[at..at + bytes.len()].copy_from_slice(bytes);
+        b
+    };
+    let mut err = |b: &[u8]| decoder.jpeg(b, &mut out).unwrap_err();
+    assert!(err(&with(sof, &[0xFF, 0xC2])).contains("progressive"));
+    // A header claiming 60000x60000 is refused before any allocation.
+    let huge = err(&with(sof + 5, &[0xEA, 0x60, 0xEA, 0x60]));
+    assert!(huge.contains("60000x60000"), "{huge}");
+    let sos = good.windows(2).position(|m| m == [0xFF, 0xDA]).unwrap();
+    assert!(err(&with(sos + 4, &[9])).contains("scan of 9 components"));
+    let rst = good.windows(2).position(|m| m == [0xFF, 0xD0]).unwrap();
+    assert!(err(&with(rst, &[0xFF, 0xD3])).contains("restart"));
 }
 
 #[test]

@@ -13,10 +13,6 @@ fn pgm(name: &str) -> Vec<u8> {
         .into_raw()
 }
 
-fn close(a: &[u8], b: &[u8], max: u8) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.abs_diff(*y) <= max)
-}
-
 #[test]
 fn raw_mjpeg_gives_every_frame_then_ends() {
     let mut video = Video::open(Path::new(&format!("{DIR}clip.mjpeg"))).unwrap();
@@ -27,10 +23,7 @@ fn raw_mjpeg_gives_every_frame_then_ends() {
             (info.sequence, info.width, info.height, info.dropped),
             (i, 64, 48, 0)
         );
-        assert!(
-            close(&buf[..64 * 48], &pgm(&format!("clip-{i}.pgm")), 2),
-            "frame {i}"
-        );
+        assert_eq!(buf[..64 * 48], pgm(&format!("clip-{i}.pgm")), "frame {i}");
     }
     assert!(matches!(video.next_frame(&mut buf), Err(CaptureError::End)));
 }
@@ -44,10 +37,7 @@ fn avi_from_opencv_gives_every_frame_with_its_time() {
         assert_eq!((info.sequence, info.width, info.height), (i, 64, 48));
         // 10 fps in the AVI header.
         assert_eq!(info.timestamp.as_millis(), 100 * i as u128);
-        assert!(
-            close(&buf[..64 * 48], &pgm(&format!("avi-{i}.pgm")), 2),
-            "frame {i}"
-        );
+        assert_eq!(buf[..64 * 48], pgm(&format!("avi-{i}.pgm")), "frame {i}");
     }
     assert!(matches!(video.next_frame(&mut buf), Err(CaptureError::End)));
 }
