@@ -4,6 +4,7 @@
 //! the row stride); JPEG decodes the luma plane only (see [`crate::jpeg`]).
 
 use crate::jpeg::Jpeg;
+pub use crate::jpeg::JpegError;
 use homing_core::{to_gray, FrameMut, PackedFrame, PixelFormat};
 
 /// Reusable decoding state: after the first frame of a size, nothing allocates.
@@ -26,7 +27,7 @@ impl Decoder {
     }
 
     /// Decodes the luma of the JPEG in `bytes` into `out[..w*h]`; returns (w, h) in pixels.
-    pub fn jpeg(&mut self, bytes: &[u8], out: &mut Vec<u8>) -> Result<(usize, usize), String> {
+    pub fn jpeg(&mut self, bytes: &[u8], out: &mut Vec<u8>) -> Result<(usize, usize), JpegError> {
         self.jpeg.luma(bytes, out)
     }
 }

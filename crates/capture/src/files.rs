@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use homing_core::PixelFormat;
 
-use crate::decode::{packed, Decoder};
+use crate::decode::{packed, Decoder, JpegError};
 use crate::{CaptureError, FrameInfo, FrameSource};
 
 /// File extensions a folder source picks up (lower case).
@@ -115,17 +115,30 @@ impl FrameSource for Files {
     }
 }
 
-/// Decodes an image file's bytes to gray in `out`: JPEG luma directly, anything
-/// else through the `image` crate and core's BT.601 conversion. Returns (w, h).
+/// Decodes an image file's bytes to gray in `out`: a baseline JPEG's luma
+/// directly, anything else (a progressive or CMYK JPEG included) through the
+/// `image` crate and core's BT.601 conversion. Returns (w, h).
 pub fn decode_image(
     decoder: &mut Decoder,
     bytes: &[u8],
     out: &mut Vec<u8>,
 ) -> Result<(usize, usize), String> {
     if bytes.starts_with(&[0xFF, 0xD8]) {
-        return decoder.jpeg(bytes, out);
+        match decoder.jpeg(bytes, out) {
+            Ok(size) => return Ok(size),
+            // A kind the camera decoder leaves out: the `image` crate may read it.
+            Err(JpegError::Unsupported(_)) => {}
+            Err(corrupt) => return Err(corrupt.to_string()),
+        }
     }
-    let img = image::load_from_memory(bytes).map_err(|e| e.to_string())?;
+    gray(
+        image::load_from_memory(bytes).map_err(|e| e.to_string())?,
+        out,
+    )
+}
+
+/// Converts a decoded image to gray in `out`; returns (w, h).
+fn gray(img: image::DynamicImage, out: &mut Vec<u8>) -> Result<(usize, usize), String> {
     let (w, h) = (img.width() as usize, img.height() as usize);
     if w == 0 || h == 0 {
         return Err("the image has no pixels".into());

@@ -11,11 +11,55 @@
 //! specification (Annex K.3). All state lives in fixed-size tables inside
 //! [`Jpeg`]; decoding a frame allocates nothing.
 //!
-//! Progressive, arithmetic-coded, lossless and 12-bit JPEGs are refused with an
-//! error naming the kind: cameras do not send them, and image files go through
-//! the `image` crate instead.
+//! Progressive, arithmetic-coded, lossless, 12-bit and CMYK JPEGs are refused
+//! as [`JpegError::Unsupported`], naming the kind: cameras do not send them, and
+//! the file source reads them through the `image` crate instead.
 
+use core::fmt;
 use core::num::Wrapping as W;
+
+/// Why a JPEG did not decode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum JpegError {
+    /// A kind of JPEG this decoder leaves out (progressive, lossless,
+    /// arithmetic-coded, 12-bit, CMYK); another decoder may read it.
+    Unsupported(String),
+    /// Damaged, truncated or not a JPEG at all.
+    Corrupt(String),
+}
+
+impl fmt::Display for JpegError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            JpegError::Unsupported(why) | JpegError::Corrupt(why) => f.write_str(why),
+        }
+    }
+}
+
+impl From<String> for JpegError {
+    fn from(why: String) -> Self {
+        JpegError::Corrupt(why)
+    }
+}
+
+impl From<&str> for JpegError {
+    fn from(why: &str) -> Self {
+        JpegError::Corrupt(why.into())
+    }
+}
+
+impl From<JpegError> for String {
+    fn from(e: JpegError) -> Self {
+        e.to_string()
+    }
+}
+
+/// An [`JpegError::Unsupported`] error naming the kind.
+fn unsupported<T>(kind: &str) -> Result<T, JpegError> {
+    Err(JpegError::Unsupported(format!(
+        "JPEG: {kind}, not supported"
+    )))
+}
 
 /// Natural (row-major) position of the k-th coefficient in zigzag order.
 const ZIGZAG: [u8; 64] = {
@@ -363,7 +407,7 @@ struct Header {
 impl Jpeg {
     /// Decodes the luma plane of the JPEG `b` into `out[..width * height]`
     /// (grown if shorter, never shrunk); returns (width, height) in pixels.
-    pub fn luma(&mut self, b: &[u8], out: &mut Vec<u8>) -> Result<(usize, usize), String> {
+    pub fn luma(&mut self, b: &[u8], out: &mut Vec<u8>) -> Result<(usize, usize), JpegError> {
         if b.len() < 4 || b[0] != 0xFF || b[1] != 0xD8 {
             return Err("not a JPEG (no SOI marker)".into());
         }
@@ -377,9 +421,9 @@ impl Jpeg {
             let (marker, body, next) = segment(b, i)?;
             match marker {
                 0xC0 | 0xC1 => frame = Some(parse_frame(body)?),
-                0xC2 | 0xC6 | 0xCA | 0xCE => return Err("JPEG: progressive, not supported".into()),
-                0xC3 | 0xC7 | 0xCB | 0xCF => return Err("JPEG: lossless, not supported".into()),
-                0xC5 | 0xC9 | 0xCD => return Err("JPEG: arithmetic coding, not supported".into()),
+                0xC2 | 0xC6 | 0xCA | 0xCE => return unsupported("progressive"),
+                0xC3 | 0xC7 | 0xCB | 0xCF => return unsupported("lossless"),
+                0xC5 | 0xC9 | 0xCD => return unsupported("arithmetic coding"),
                 0xC4 => self.tables(body)?,
                 0xDB => self.quantisation(body)?,
                 0xDD => {
@@ -449,10 +493,10 @@ impl Jpeg {
         f: &Header,
         restart: usize,
         out: &mut Vec<u8>,
-    ) -> Result<(usize, usize), String> {
+    ) -> Result<(usize, usize), JpegError> {
         let n = usize::from(*body.first().ok_or("JPEG: short SOS segment")?);
         if n == 0 || n > f.count {
-            return Err(format!("JPEG: scan of {n} components"));
+            return Err(format!("JPEG: scan of {n} components").into());
         }
         let spec = body
             .get(1..1 + 2 * n + 3)
@@ -479,9 +523,7 @@ impl Jpeg {
                 self.standard_tables()?;
             }
             if !ok(self) {
-                return Err(format!(
-                    "JPEG: scan uses undefined Huffman tables {dc}/{ac}"
-                ));
+                return Err(format!("JPEG: scan uses undefined Huffman tables {dc}/{ac}").into());
             }
             *m = (c, dc, ac);
         }
@@ -502,10 +544,10 @@ impl Jpeg {
             .max()
             .unwrap_or(1);
         if luma.h != hmax || luma.v != vmax {
-            return Err("JPEG: luma sampled below a chroma component".into());
+            return unsupported("luma sampled below a chroma component");
         }
         if !self.quant_defined[luma.quant] {
-            return Err(format!("JPEG: undefined quantisation table {}", luma.quant));
+            return Err(format!("JPEG: undefined quantisation table {}", luma.quant).into());
         }
         if out.len() < w * h {
             out.resize(w * h, 0);
@@ -554,7 +596,7 @@ impl Jpeg {
                 }
             }
             if bits.overrun() {
-                return Err(format!("JPEG: data ends after {my} of {mcus_y} MCU rows"));
+                return Err(format!("JPEG: data ends after {my} of {mcus_y} MCU rows").into());
             }
         }
         Ok((w, h))
@@ -599,21 +641,21 @@ fn segment(b: &[u8], mut i: usize) -> Result<(u8, &[u8], usize), String> {
 pub const MAX_SIDE: usize = 8192;
 
 /// Reads an SOF0/SOF1 frame header.
-fn parse_frame(body: &[u8]) -> Result<Header, String> {
+fn parse_frame(body: &[u8]) -> Result<Header, JpegError> {
     let head = body.get(..6).ok_or("JPEG: short frame header")?;
     if head[0] != 8 {
-        return Err(format!("JPEG: {}-bit samples, not supported", head[0]));
+        return unsupported(&format!("{}-bit samples", head[0]));
     }
     let height = usize::from(u16::from_be_bytes([head[1], head[2]]));
     let width = usize::from(u16::from_be_bytes([head[3], head[4]]));
     let count = usize::from(head[5]);
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-        return Err(format!(
-            "JPEG: frame of {width}x{height} (at most {MAX_SIDE} pixels a side)"
-        ));
+        return Err(
+            format!("JPEG: frame of {width}x{height} (at most {MAX_SIDE} pixels a side)").into(),
+        );
     }
     if count != 1 && count != 3 {
-        return Err(format!("JPEG: {count} components, not 1 or 3"));
+        return unsupported(&format!("{count} components (only 1 or 3)"));
     }
     let spec = body
         .get(6..6 + 3 * count)

@@ -88,7 +88,7 @@ impl FrameSource for Video {
         let (width, height) = self
             .decoder
             .jpeg(&self.jpeg, buf)
-            .map_err(|r| corrupt(&self.path, r))?;
+            .map_err(|r| corrupt(&self.path, r.to_string()))?;
         Ok(FrameInfo {
             sequence,
             timestamp,

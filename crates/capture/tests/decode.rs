@@ -1,6 +1,6 @@
 //! Frame decoding against fixtures made by OpenCV (`fixtures/capture/make.py`).
 
-use homing_capture::decode::{packed, Decoder};
+use homing_capture::decode::{packed, Decoder, JpegError};
 use homing_core::PixelFormat;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/capture/");
@@ -102,8 +102,17 @@ fn unsupported_and_damaged_jpegs_say_what_is_wrong() {
         b[at..at + bytes.len()].copy_from_slice(bytes);
         b
     };
-    let mut err = |b: &[u8]| decoder.jpeg(b, &mut out).unwrap_err();
-    assert!(err(&with(sof, &[0xFF, 0xC2])).contains("progressive"));
+    let progressive = decoder.jpeg(&with(sof, &[0xFF, 0xC2]), &mut out);
+    assert!(
+        matches!(&progressive, Err(JpegError::Unsupported(e)) if e.contains("progressive")),
+        "{progressive:?}"
+    );
+    let truncated = decoder.jpeg(&good[..good.len() / 2], &mut out);
+    assert!(
+        matches!(truncated, Err(JpegError::Corrupt(_))),
+        "{truncated:?}"
+    );
+    let mut err = |b: &[u8]| decoder.jpeg(b, &mut out).unwrap_err().to_string();
     // A header claiming 60000x60000 is refused before any allocation.
     let huge = err(&with(sof + 5, &[0xEA, 0x60, 0xEA, 0x60]));
     assert!(huge.contains("60000x60000"), "{huge}");
@@ -130,7 +139,7 @@ fn truncated_and_foreign_bytes_are_errors() {
     let e = decoder
         .jpeg(&fixture("truncated.jpg"), &mut out)
         .unwrap_err();
-    assert!(e.contains("JPEG"), "{e}");
+    assert!(e.to_string().contains("JPEG"), "{e}");
     assert!(decoder.jpeg(b"not a jpeg at all", &mut out).is_err());
     assert!(decoder.jpeg(&[], &mut out).is_err());
     // The decoder still works after errors.

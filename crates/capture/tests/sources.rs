@@ -119,3 +119,24 @@ fn a_list_ends_without_looping_and_missing_files_are_named() {
         .unwrap();
     assert!(matches!(e, CaptureError::Unsupported { .. }), "{e}");
 }
+
+#[test]
+fn a_progressive_jpeg_file_is_read_through_the_image_crate() {
+    // The camera decoder refuses progressive JPEGs; the file source falls back.
+    let path = PathBuf::from(format!("{DIR}layouts/progressive.jpg"));
+    let mut files = Files::new(vec![path], false).unwrap();
+    let mut buf = Vec::new();
+    let info = files.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (64, 48));
+    // Decoded to RGB (chroma upsampled) and back to BT.601 gray, against
+    // libjpeg's luma: close, not equal.
+    let want = pgm("layouts/progressive.pgm");
+    let diff: Vec<u8> = buf[..64 * 48]
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| a.abs_diff(*b))
+        .collect();
+    let mean = diff.iter().map(|&d| f64::from(d)).sum::<f64>() / diff.len() as f64;
+    let worst = diff.iter().max().copied().unwrap_or(0);
+    assert!(mean < 1.0 && worst <= 12, "mean {mean}, worst {worst}");
+}
