@@ -22,6 +22,8 @@
 //! padded copies of the leaving and entering rows, which also makes the
 //! replicate border free inside the loops.
 
+use core::ops::{AddAssign, SubAssign};
+
 use crate::{Frame, FrameMut};
 
 const SEG: usize = 16;
@@ -234,21 +236,63 @@ trait Counts: Copy {
     fn rank(&self, limit: u16) -> usize;
 }
 
-/// Bytes, while a window sum stays below 256 (k ≤ 15): one vector op per add.
-impl Counts for [u8; SEG] {
-    const ZERO: Self = [0; SEG];
+/// One window count: a byte while a window sum stays below 256 (k ≤ 15: one
+/// vector op per update), a `u16` above.
+trait Count: Copy + From<u8> + Into<u16> + AddAssign + SubAssign {
+    const ZERO: Self;
+
+    /// How many leading entries of the cumulative `counts` are at most `limit`.
+    #[inline(always)]
+    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
+        let n: u8 = counts.iter().map(|&v| u8::from(v.into() <= limit)).sum();
+        usize::from(n)
+    }
+}
+
+impl Count for u8 {
+    const ZERO: Self = 0;
+
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
+        #[allow(unsafe_code)]
+        // SAFETY: `rank8` enables only SSE2, which is in the x86-64 baseline:
+        // every x86-64 CPU has it and this build already assumes it.
+        unsafe {
+            rank8(counts, limit as u8)
+        }
+    }
+}
+
+impl Count for u16 {
+    const ZERO: Self = 0;
+
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
+        #[allow(unsafe_code)]
+        // SAFETY: `rank16` enables only SSE2, which is in the x86-64 baseline:
+        // every x86-64 CPU has it and this build already assumes it.
+        unsafe {
+            rank16(counts, limit)
+        }
+    }
+}
+
+impl<C: Count> Counts for [C; SEG] {
+    const ZERO: Self = [C::ZERO; SEG];
 
     #[inline(always)]
     fn add(&mut self, col: &Bins) {
         for (a, &c) in self.iter_mut().zip(col) {
-            *a += c;
+            *a += C::from(c);
         }
     }
 
     #[inline(always)]
     fn sub(&mut self, col: &Bins) {
         for (a, &c) in self.iter_mut().zip(col) {
-            *a -= c;
+            *a -= C::from(c);
         }
     }
 
@@ -259,54 +303,7 @@ impl Counts for [u8; SEG] {
 
     #[inline(always)]
     fn rank(&self, limit: u16) -> usize {
-        #[cfg(target_arch = "x86_64")]
-        #[allow(unsafe_code)]
-        // SAFETY: `rank8` enables only SSE2, which is in the x86-64 baseline:
-        // every x86-64 CPU has it and this build already assumes it.
-        let n = unsafe { rank8(self, limit as u8) };
-        #[cfg(not(target_arch = "x86_64"))]
-        let n = usize::from(
-            self.iter()
-                .map(|&v| u8::from(u16::from(v) <= limit))
-                .sum::<u8>(),
-        );
-        n.min(SEG - 1)
-    }
-}
-
-/// Words, for k ≥ 17.
-impl Counts for [u16; SEG] {
-    const ZERO: Self = [0; SEG];
-
-    #[inline(always)]
-    fn add(&mut self, col: &Bins) {
-        for (a, &c) in self.iter_mut().zip(col) {
-            *a += u16::from(c);
-        }
-    }
-
-    #[inline(always)]
-    fn sub(&mut self, col: &Bins) {
-        for (a, &c) in self.iter_mut().zip(col) {
-            *a -= u16::from(c);
-        }
-    }
-
-    #[inline(always)]
-    fn at(&self, bin: usize) -> u16 {
-        self[bin]
-    }
-
-    #[inline(always)]
-    fn rank(&self, limit: u16) -> usize {
-        #[cfg(target_arch = "x86_64")]
-        #[allow(unsafe_code)]
-        // SAFETY: `rank16` enables only SSE2, which is in the x86-64 baseline:
-        // every x86-64 CPU has it and this build already assumes it.
-        let n = unsafe { rank16(self, limit) };
-        #[cfg(not(target_arch = "x86_64"))]
-        let n = usize::from(self.iter().map(|&v| u8::from(v <= limit)).sum::<u8>());
-        n.min(SEG - 1)
+        C::at_most(self, limit).min(SEG - 1)
     }
 }
 
