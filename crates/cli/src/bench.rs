@@ -48,12 +48,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
             }
             .render(&mut f);
             if let Some(p) = &a.save_scene {
-                image::GrayImage::from_raw(a.width as u32, a.height as u32, data.clone())
-                    .ok_or_else(|| CliError::Runtime("scene has the wrong size".into()))?
-                    .save(p)
-                    .map_err(|e| {
-                        CliError::Runtime(format!("{}: cannot write: {e}", p.display()))
-                    })?;
+                load::save_gray(p, a.width, a.height, &data)?;
             }
             (a.width, a.height, data)
         }

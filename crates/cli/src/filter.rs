@@ -18,8 +18,5 @@ pub fn run(a: &FilterArgs) -> Result<(), CliError> {
     if a.negate {
         negate_in_place(&mut dst);
     }
-    image::GrayImage::from_raw(w as u32, h as u32, out)
-        .ok_or_else(|| CliError::Runtime("filtered image has the wrong size".into()))?
-        .save(&a.output)
-        .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", a.output.display())))
+    load::save_gray(&a.output, w, h, &out)
 }

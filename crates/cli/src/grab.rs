@@ -7,7 +7,7 @@ use serde_json::json;
 
 use crate::args::GrabArgs;
 use crate::error::CliError;
-use crate::source;
+use crate::{load, source};
 
 /// Reads up to `a.frames` frames; per-frame trouble (timeouts, corrupt frames,
 /// a camera unplugged) is reported and reading goes on.
@@ -40,14 +40,12 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
         got += 1;
         if let Some(dir) = &a.out {
             let path = dir.join(format!("frame-{:06}.pgm", info.sequence));
-            image::GrayImage::from_raw(
-                info.width as u32,
-                info.height as u32,
-                buf[..info.width * info.height].to_vec(),
-            )
-            .ok_or_else(|| CliError::Runtime("frame has the wrong size".into()))?
-            .save(&path)
-            .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", path.display())))?;
+            load::save_gray(
+                &path,
+                info.width,
+                info.height,
+                &buf[..info.width * info.height],
+            )?;
         }
         if a.json {
             say!(

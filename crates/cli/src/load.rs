@@ -1,4 +1,4 @@
-//! Reading images and masks from files into owned gray buffers.
+//! Reading images and masks from files into owned gray buffers, and writing gray images.
 
 use crate::error::CliError;
 use homing_core::median::check_kernel;
@@ -77,4 +77,18 @@ pub fn window(s: &str) -> Result<(usize, usize), CliError> {
         return Err(bad());
     }
     Ok((w, h))
+}
+
+/// Writes `width`×`height` packed gray bytes to `path`, in the format its extension names.
+pub fn save_gray(path: &Path, width: usize, height: usize, data: &[u8]) -> Result<(), CliError> {
+    image::ImageBuffer::<image::Luma<u8>, _>::from_raw(width as u32, height as u32, data)
+        .ok_or_else(|| {
+            CliError::Runtime(format!(
+                "{}: {} bytes for a {width}x{height} image",
+                path.display(),
+                data.len()
+            ))
+        })?
+        .save(path)
+        .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", path.display())))
 }
