@@ -29,6 +29,8 @@ the compiler knows the rows do not overlap and vectorises the loop.
     cargo fmt
 """
 
+import contextlib
+import io
 import itertools
 import sys
 
@@ -197,6 +199,9 @@ def indexed(v):
     return f"{name}_{i}[l]"
 
 
+METHODS = io.StringIO()
+
+
 def rust_type(mut):
     return "&mut [u8]" if mut else "&[u8]"
 
@@ -210,30 +215,35 @@ def wrapper(name, doc, groups, nested=None):
     if nested:
         outer, names, count = nested
         params.insert(0, f"{outer}: [[&[u8]; {count}]; {len(names)}]")
-    print(f"/// {doc}")
-    print(f"pub(super) fn {name}({', '.join(params)}) {{")
-    args = []
-    if nested:
-        outer, names, count = nested
-        print(f"    let [{', '.join(names)}] = {outer};")
-        for g in names:
+    # The trait methods are printed after the row loops, in one impl block.
+    with contextlib.redirect_stdout(METHODS):
+        print("    /// " + doc.replace("\n/// ", "\n    /// "))
+        print("    #[inline(always)]")
+        print(f"    fn {name}({', '.join(params)}) {{")
+        args = []
+        if nested:
+            outer, names, count = nested
+            print(f"        let [{', '.join(names)}] = {outer};")
+            for g in names:
+                row = [f"{g}_{i}" for i in range(count)]
+                print(f"        let [{', '.join(row)}] = {g};")
+                args += row
+        for g, count, mut in groups:
             row = [f"{g}_{i}" for i in range(count)]
-            print(f"    let [{', '.join(row)}] = {g};")
+            print(f"        let [{', '.join(row)}] = {g};")
             args += row
-    for g, count, mut in groups:
-        row = [f"{g}_{i}" for i in range(count)]
-        print(f"    let [{', '.join(row)}] = {g};")
-        args += row
-    print(f"    {name}_rows({', '.join(args)});")
-    print("}")
-    print()
+        print(f"        {name}_rows({', '.join(args)});")
+        print("    }")
+        print()
 
 
 def rows_fn(name, groups, n_from, lines, stores):
     params = []
     for g, count, mut in groups:
         params += [f"{g}_{i}: {rust_type(mut)}" for i in range(count)]
-    print("#[inline(never)]")
+    # Inlined up to the median's entry point, which is compiled once per
+    # instruction set (AVX2 or the baseline) and vectorises it for that set.
+    print("#[inline(always)]")
     print("#[allow(clippy::too_many_arguments)]")
     print(f"fn {name}_rows({', '.join(params)}) {{")
     print(f"    let n = {n_from}.len();")
@@ -301,13 +311,18 @@ def emit(k, nets):
     )
     print()
     per_two = len(merge[0]) + count
-    print("/// The networks for the shared-column median driver.")
-    print(f"pub(super) const NETWORKS: Networks<{k}, {m}, {h}> = Networks {{ sort, pair, medians }};")
+    print(f"/// The {k}×{k} networks for the shared-column median driver.")
+    print(f"pub(super) struct Median{k};")
+    print()
+    print(f"impl Networks<{k}, {m}, {h}> for Median{k} {{")
+    print(METHODS.getvalue().rstrip())
+    print("}")
+    METHODS.seek(0)
+    METHODS.truncate()
     return per_two
 
 
 def main():
-    import contextlib
     import random
 
     for k in (5, 7, 9):

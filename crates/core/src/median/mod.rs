@@ -13,6 +13,11 @@
 //!   two neighbouring windows on their common columns;
 //! * k ≥ 11: Perreault–Hébert constant-time median (`histogram.rs`): per-column
 //!   histograms with a coarse (16-bin) and fine (256-bin) level, updated lazily.
+//!
+//! On x86-64 the networks also have an AVX2 build, chosen at run time when
+//! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state),
+//! which halves their instructions per pixel. The histogram stays SSE2: its
+//! 16-bin vectors gain nothing from 32-byte registers.
 
 mod histogram;
 mod network;
@@ -22,6 +27,9 @@ mod network9;
 
 use crate::frame::same_size;
 use crate::{Error, Frame, FrameMut};
+
+/// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
+const MAX_LANES: usize = 32;
 
 /// Largest median window side supported.
 pub const MAX_KERNEL: usize = 255;
@@ -47,8 +55,9 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
-/// k = 7 and 369 at k = 9 (on 16 pixels at once), a constant of about 115
-/// x86-64 instructions for k = 11 to 15 and 130 above. `scratch` must hold [`scratch_len`]`(width, k)` bytes.
+/// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), a constant of
+/// about 115 x86-64 instructions for k = 11 to 15 and 130 above. `scratch`
+/// must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
@@ -64,17 +73,44 @@ pub fn median(
             got: scratch.len(),
         });
     }
+    #[cfg(target_arch = "x86_64")]
+    if avx2::get() {
+        #[allow(unsafe_code)]
+        // SAFETY: `median_avx2` only needs AVX2, which CPUID just reported,
+        // together with the OS saving the 256-bit registers (`cpufeatures`).
+        unsafe {
+            median_avx2(src, dst, k, scratch)
+        };
+        return Ok(());
+    }
+    run::<16>(src, dst, k, scratch);
+    Ok(())
+}
+
+#[cfg(target_arch = "x86_64")]
+cpufeatures::new!(avx2, "avx2");
+
+/// [`run`] compiled for AVX2: every vectorised loop below it is inlined, so
+/// it runs on 32 pixels per instruction instead of SSE2's 16.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn median_avx2(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
+    run::<32>(src, dst, k, scratch);
+}
+
+/// The median at `k` after the checks, with `L` pixels per k = 3 vector.
+#[inline(always)]
+fn run<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     match k {
         1 => {
             for y in 0..src.height() {
                 dst.row_mut(y).copy_from_slice(src.row(y));
             }
         }
-        3 => network::median3(src, dst, scratch),
-        5 => network::shared(src, dst, scratch, &network5::NETWORKS),
-        7 => network::shared(src, dst, scratch, &network7::NETWORKS),
-        9 => network::shared(src, dst, scratch, &network9::NETWORKS),
+        3 => network::median3::<L>(src, dst, scratch),
+        5 => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
+        7 => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
+        9 => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
         _ => histogram::median(src, dst, k, scratch),
     }
-    Ok(())
 }

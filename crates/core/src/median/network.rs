@@ -4,22 +4,23 @@
 //! (`ranks[i][x]` is the i-th smallest of column x), padded by `k / 2`
 //! replicated columns on each side. The median then only combines sorted
 //! columns: for k = 3 the median of (max of minima, median of medians, min of
-//! maxima), which is exact, run on [`LANES`] pixels at once as fixed-size
-//! arrays that the compiler turns into vector min/max instructions; for k = 5,
+//! maxima), which is exact, run on `L` pixels at once (16, or 32 with AVX2)
+//! as fixed-size arrays that the compiler turns into vector min/max
+//! instructions; for k = 5,
 //! 7 and 9 the generated merge networks of `network5.rs` … `network9.rs`,
 //! where two neighbouring windows share the work on their k − 1 common
 //! columns, run as loops over whole rows of even and odd columns.
+//!
+//! Everything here is `#[inline(always)]` into the median's entry points, one
+//! of which is compiled for AVX2: that is how the same loops vectorise twice
+//! as wide where the CPU allows it.
 
 use crate::{Frame, FrameMut};
-
-/// Pixels processed together by one vector of min/max operations.
-const LANES: usize = 16;
-type V = [u8; LANES];
 
 /// Bytes of scratch for the median at `k` of a frame `width` pixels wide.
 pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
-        3 => 3 * row_len(width, 3),
+        3 => 3 * row_len(width, 3, super::MAX_LANES),
         // k rank rows (two halves each), k even and k odd rows, 2k pair rows
         // and the two output halves.
         _ => (6 * k + 2) * half_len(width, k),
@@ -31,51 +32,58 @@ const fn half_len(width: usize, k: usize) -> usize {
     width.div_ceil(2) + k / 2
 }
 
-const fn row_len(width: usize, k: usize) -> usize {
-    width.div_ceil(LANES) * LANES + 2 * (k / 2)
+/// Length of a k = 3 rank row when `lanes` pixels are processed at once.
+const fn row_len(width: usize, k: usize, lanes: usize) -> usize {
+    width.div_ceil(lanes) * lanes + 2 * (k / 2)
 }
 
 #[inline(always)]
-fn vmin(a: V, b: V) -> V {
-    let mut o = [0; LANES];
-    for i in 0..LANES {
+fn vmin<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
+    let mut o = [0; L];
+    for i in 0..L {
         o[i] = a[i].min(b[i]);
     }
     o
 }
 
 #[inline(always)]
-fn vmax(a: V, b: V) -> V {
-    let mut o = [0; LANES];
-    for i in 0..LANES {
+fn vmax<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
+    let mut o = [0; L];
+    for i in 0..L {
         o[i] = a[i].max(b[i]);
     }
     o
 }
 
 #[inline(always)]
-fn load(row: &[u8], at: usize) -> V {
-    let mut v = [0; LANES];
-    v.copy_from_slice(&row[at..at + LANES]);
+fn load<const L: usize>(row: &[u8], at: usize) -> [u8; L] {
+    let mut v = [0; L];
+    v.copy_from_slice(&row[at..at + L]);
     v
 }
 
 /// Replicates the edge columns of a rank row into the `r` columns either side
 /// (bytes further right only feed output lanes past the frame, never stored).
+#[inline(always)]
 fn pad(row: &mut [u8], width: usize, r: usize) {
     let (first, last) = (row[r], row[r + width - 1]);
     row[..r].fill(first);
     row[r + width..2 * r + width].fill(last);
 }
 
-/// Writes each tile of `LANES` output pixels of row `y`, computed by `tile(x0)`.
-fn store_row(dst: &mut FrameMut<'_>, y: usize, mut tile: impl FnMut(usize) -> V) {
+/// Writes each tile of `L` output pixels of row `y`, computed by `tile(x0)`.
+#[inline(always)]
+fn store_row<const L: usize>(
+    dst: &mut FrameMut<'_>,
+    y: usize,
+    mut tile: impl FnMut(usize) -> [u8; L],
+) {
     let out = dst.row_mut(y);
     // Whole tiles as one fixed-size store each (a variable-length copy per
     // tile would be a memmove call); only the last tile may be partial.
-    for (t, chunk) in out.chunks_mut(LANES).enumerate() {
-        let v = tile(t * LANES);
-        if let Ok(whole) = <&mut V>::try_from(&mut *chunk) {
+    for (t, chunk) in out.chunks_mut(L).enumerate() {
+        let v = tile(t * L);
+        if let Ok(whole) = <&mut [u8; L]>::try_from(&mut *chunk) {
             *whole = v;
         } else {
             chunk.copy_from_slice(&v[..chunk.len()]);
@@ -83,10 +91,12 @@ fn store_row(dst: &mut FrameMut<'_>, y: usize, mut tile: impl FnMut(usize) -> V)
     }
 }
 
-/// 3×3 median; about 12 min/max ops per pixel plus 6 for the column sort.
-pub(super) fn median3(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8]) {
+/// 3×3 median on `L` pixels at a time; about 12 min/max ops per pixel plus 6
+/// for the column sort.
+#[inline(always)]
+pub(super) fn median3<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8]) {
     let w = src.width();
-    let len = row_len(w, 3);
+    let len = row_len(w, 3, L);
     let (lo, rest) = scratch.split_at_mut(len);
     let (mid, rest) = rest.split_at_mut(len);
     let hi = &mut rest[..len];
@@ -110,7 +120,7 @@ pub(super) fn median3(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
         pad(lo, w, 1);
         pad(mid, w, 1);
         pad(hi, w, 1);
-        store_row(dst, y as usize, |x| {
+        store_row::<L>(dst, y as usize, |x| {
             let l = vmax(vmax(load(lo, x), load(lo, x + 1)), load(lo, x + 2));
             let h = vmin(vmin(load(hi, x), load(hi, x + 1)), load(hi, x + 2));
             let m = med3(load(mid, x), load(mid, x + 1), load(mid, x + 2));
@@ -120,19 +130,19 @@ pub(super) fn median3(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8
 }
 
 #[inline(always)]
-fn med3(a: V, b: V, c: V) -> V {
+fn med3<const L: usize>(a: [u8; L], b: [u8; L], c: [u8; L]) -> [u8; L] {
     vmax(vmin(a, b), vmin(vmax(a, b), c))
 }
 
 /// The generated networks of one window side `K` (`M` = 2K values in a merged
 /// pair, `H` = (K − 1) / 2 pairs shared by neighbouring windows).
-pub(super) struct Networks<const K: usize, const M: usize, const H: usize> {
+pub(super) trait Networks<const K: usize, const M: usize, const H: usize> {
     /// Sorts K rows column by column into K rank rows.
-    pub sort: fn(Rows<'_, K>, RowsMut<'_, K>),
+    fn sort(r: Rows<'_, K>, s: RowsMut<'_, K>);
     /// Merges two rows of sorted columns into M rank rows.
-    pub pair: fn(Rows<'_, K>, Rows<'_, K>, RowsMut<'_, M>),
+    fn pair(a: Rows<'_, K>, b: Rows<'_, K>, m: RowsMut<'_, M>);
     /// Two neighbouring medians from H merged pairs and each window's own column.
-    pub medians: fn([Rows<'_, M>; H], Rows<'_, K>, Rows<'_, K>, RowsMut<'_, 2>),
+    fn medians(p: [Rows<'_, M>; H], e: Rows<'_, K>, o: Rows<'_, K>, out: RowsMut<'_, 2>);
 }
 
 /// `N` rows of bytes.
@@ -147,11 +157,11 @@ type RowsMut<'a, const N: usize> = [&'a mut [u8]; N];
 /// odd columns, so that a vector holds 16 windows two columns apart: each such
 /// window and its right neighbour share K − 1 columns, which are merged once
 /// for both (see `scripts/median-networks.py`).
-pub(super) fn shared<const K: usize, const M: usize, const H: usize>(
+#[inline(always)]
+pub(super) fn shared<const K: usize, const M: usize, const H: usize, N: Networks<K, M, H>>(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
     scratch: &mut [u8],
-    net: &Networks<K, M, H>,
 ) {
     let (w, r) = (src.width(), K / 2);
     let half = half_len(w, K);
@@ -171,13 +181,13 @@ pub(super) fn shared<const K: usize, const M: usize, const H: usize>(
     for y in 0..src.height() {
         let rows: [&[u8]; K] =
             core::array::from_fn(|i| &src.row_clamped(y as isize + i as isize - r as isize)[..w]);
-        (net.sort)(rows, ranks.each_mut().map(|rank| &mut rank[r..r + w]));
+        N::sort(rows, ranks.each_mut().map(|rank| &mut rank[r..r + w]));
         for (rank, (ev, od)) in ranks.iter_mut().zip(even.iter_mut().zip(odd.iter_mut())) {
             pad(rank, w, r);
             split(rank, ev, od);
         }
         // pair[..][i] merges columns 2i + 1 and 2i + 2.
-        (net.pair)(
+        N::pair(
             odd.each_ref().map(|od| &od[..n + H - 1]),
             even.each_ref().map(|ev| &ev[1..n + H]),
             pair.each_mut().map(|p| &mut p[..n + H - 1]),
@@ -186,7 +196,7 @@ pub(super) fn shared<const K: usize, const M: usize, const H: usize>(
         // 2i + 1 is columns 2i+1..=2i+2H+1 (the same pairs and column 2(i+H)+1).
         let shared: [[&[u8]; M]; H] =
             core::array::from_fn(|j| pair.each_ref().map(|p| &p[j..j + n]));
-        (net.medians)(
+        N::medians(
             shared,
             even.each_ref().map(|ev| &ev[..n]),
             odd.each_ref().map(|od| &od[H..H + n]),
@@ -197,6 +207,7 @@ pub(super) fn shared<const K: usize, const M: usize, const H: usize>(
 }
 
 /// Splits `row` into its even and odd columns (as many as `even` holds).
+#[inline(always)]
 fn split(row: &[u8], even: &mut [u8], odd: &mut [u8]) {
     let (pairs, _) = row.as_chunks::<2>();
     let n = even.len().min(odd.len()).min(pairs.len());
@@ -210,6 +221,7 @@ fn split(row: &[u8], even: &mut [u8], odd: &mut [u8]) {
 }
 
 /// Writes `left[i]`, `right[i]` to `out[2i]`, `out[2i + 1]`.
+#[inline(always)]
 fn interleave(left: &[u8], right: &[u8], out: &mut [u8]) {
     let (pairs, tail) = out.as_chunks_mut::<2>();
     let n = pairs.len().min(left.len()).min(right.len());

@@ -6,14 +6,7 @@
 
 use super::network::Networks;
 
-/// Sorts the rows `r` column by column into the rank rows `s` (18 ops each).
-pub(super) fn sort(r: [&[u8]; 5], s: [&mut [u8]; 5]) {
-    let [r_0, r_1, r_2, r_3, r_4] = r;
-    let [s_0, s_1, s_2, s_3, s_4] = s;
-    sort_rows(r_0, r_1, r_2, r_3, r_4, s_0, s_1, s_2, s_3, s_4);
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn sort_rows(
     r_0: &[u8],
@@ -65,18 +58,7 @@ fn sort_rows(
     }
 }
 
-/// Merges sorted columns `a` and `b` at every index into `m` (26 ops each).
-pub(super) fn pair(a: [&[u8]; 5], b: [&[u8]; 5], m: [&mut [u8]; 10]) {
-    let [a_0, a_1, a_2, a_3, a_4] = a;
-    let [b_0, b_1, b_2, b_3, b_4] = b;
-    let [m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9] = m;
-    pair_rows(
-        a_0, a_1, a_2, a_3, a_4, b_0, b_1, b_2, b_3, b_4, m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7,
-        m_8, m_9,
-    );
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pair_rows(
     a_0: &[u8],
@@ -161,23 +143,7 @@ fn pair_rows(
     }
 }
 
-/// Two neighbouring medians at every index from the merged pairs `p` (56 ops):
-/// `out[0]` with column `e`, `out[1]` with column `o`.
-pub(super) fn medians(p: [[&[u8]; 10]; 2], e: [&[u8]; 5], o: [&[u8]; 5], out: [&mut [u8]; 2]) {
-    let [p0, p1] = p;
-    let [p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9] = p0;
-    let [p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9] = p1;
-    let [e_0, e_1, e_2, e_3, e_4] = e;
-    let [o_0, o_1, o_2, o_3, o_4] = o;
-    let [out_0, out_1] = out;
-    medians_rows(
-        p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p1_0, p1_1, p1_2, p1_3, p1_4,
-        p1_5, p1_6, p1_7, p1_8, p1_9, e_0, e_1, e_2, e_3, e_4, o_0, o_1, o_2, o_3, o_4, out_0,
-        out_1,
-    );
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn medians_rows(
     p0_0: &[u8],
@@ -308,9 +274,44 @@ fn medians_rows(
     }
 }
 
-/// The networks for the shared-column median driver.
-pub(super) const NETWORKS: Networks<5, 10, 2> = Networks {
-    sort,
-    pair,
-    medians,
-};
+/// The 5×5 networks for the shared-column median driver.
+pub(super) struct Median5;
+
+impl Networks<5, 10, 2> for Median5 {
+    /// Sorts the rows `r` column by column into the rank rows `s` (18 ops each).
+    #[inline(always)]
+    fn sort(r: [&[u8]; 5], s: [&mut [u8]; 5]) {
+        let [r_0, r_1, r_2, r_3, r_4] = r;
+        let [s_0, s_1, s_2, s_3, s_4] = s;
+        sort_rows(r_0, r_1, r_2, r_3, r_4, s_0, s_1, s_2, s_3, s_4);
+    }
+
+    /// Merges sorted columns `a` and `b` at every index into `m` (26 ops each).
+    #[inline(always)]
+    fn pair(a: [&[u8]; 5], b: [&[u8]; 5], m: [&mut [u8]; 10]) {
+        let [a_0, a_1, a_2, a_3, a_4] = a;
+        let [b_0, b_1, b_2, b_3, b_4] = b;
+        let [m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9] = m;
+        pair_rows(
+            a_0, a_1, a_2, a_3, a_4, b_0, b_1, b_2, b_3, b_4, m_0, m_1, m_2, m_3, m_4, m_5, m_6,
+            m_7, m_8, m_9,
+        );
+    }
+
+    /// Two neighbouring medians at every index from the merged pairs `p` (56 ops):
+    /// `out[0]` with column `e`, `out[1]` with column `o`.
+    #[inline(always)]
+    fn medians(p: [[&[u8]; 10]; 2], e: [&[u8]; 5], o: [&[u8]; 5], out: [&mut [u8]; 2]) {
+        let [p0, p1] = p;
+        let [p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9] = p0;
+        let [p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9] = p1;
+        let [e_0, e_1, e_2, e_3, e_4] = e;
+        let [o_0, o_1, o_2, o_3, o_4] = o;
+        let [out_0, out_1] = out;
+        medians_rows(
+            p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p1_0, p1_1, p1_2, p1_3,
+            p1_4, p1_5, p1_6, p1_7, p1_8, p1_9, e_0, e_1, e_2, e_3, e_4, o_0, o_1, o_2, o_3, o_4,
+            out_0, out_1,
+        );
+    }
+}

@@ -6,16 +6,7 @@
 
 use super::network::Networks;
 
-/// Sorts the rows `r` column by column into the rank rows `s` (52 ops each).
-pub(super) fn sort(r: [&[u8]; 9], s: [&mut [u8]; 9]) {
-    let [r_0, r_1, r_2, r_3, r_4, r_5, r_6, r_7, r_8] = r;
-    let [s_0, s_1, s_2, s_3, s_4, s_5, s_6, s_7, s_8] = s;
-    sort_rows(
-        r_0, r_1, r_2, r_3, r_4, r_5, r_6, r_7, r_8, s_0, s_1, s_2, s_3, s_4, s_5, s_6, s_7, s_8,
-    );
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn sort_rows(
     r_0: &[u8],
@@ -121,20 +112,7 @@ fn sort_rows(
     }
 }
 
-/// Merges sorted columns `a` and `b` at every index into `m` (60 ops each).
-pub(super) fn pair(a: [&[u8]; 9], b: [&[u8]; 9], m: [&mut [u8]; 18]) {
-    let [a_0, a_1, a_2, a_3, a_4, a_5, a_6, a_7, a_8] = a;
-    let [b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7, b_8] = b;
-    let [m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9, m_10, m_11, m_12, m_13, m_14, m_15, m_16, m_17] =
-        m;
-    pair_rows(
-        a_0, a_1, a_2, a_3, a_4, a_5, a_6, a_7, a_8, b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7, b_8,
-        m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9, m_10, m_11, m_12, m_13, m_14, m_15, m_16,
-        m_17,
-    );
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pair_rows(
     a_0: &[u8],
@@ -293,33 +271,7 @@ fn pair_rows(
     }
 }
 
-/// Two neighbouring medians at every index from the merged pairs `p` (574 ops):
-/// `out[0]` with column `e`, `out[1]` with column `o`.
-pub(super) fn medians(p: [[&[u8]; 18]; 4], e: [&[u8]; 9], o: [&[u8]; 9], out: [&mut [u8]; 2]) {
-    let [p0, p1, p2, p3] = p;
-    let [p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p0_10, p0_11, p0_12, p0_13, p0_14, p0_15, p0_16, p0_17] =
-        p0;
-    let [p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9, p1_10, p1_11, p1_12, p1_13, p1_14, p1_15, p1_16, p1_17] =
-        p1;
-    let [p2_0, p2_1, p2_2, p2_3, p2_4, p2_5, p2_6, p2_7, p2_8, p2_9, p2_10, p2_11, p2_12, p2_13, p2_14, p2_15, p2_16, p2_17] =
-        p2;
-    let [p3_0, p3_1, p3_2, p3_3, p3_4, p3_5, p3_6, p3_7, p3_8, p3_9, p3_10, p3_11, p3_12, p3_13, p3_14, p3_15, p3_16, p3_17] =
-        p3;
-    let [e_0, e_1, e_2, e_3, e_4, e_5, e_6, e_7, e_8] = e;
-    let [o_0, o_1, o_2, o_3, o_4, o_5, o_6, o_7, o_8] = o;
-    let [out_0, out_1] = out;
-    medians_rows(
-        p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p0_10, p0_11, p0_12, p0_13,
-        p0_14, p0_15, p0_16, p0_17, p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9,
-        p1_10, p1_11, p1_12, p1_13, p1_14, p1_15, p1_16, p1_17, p2_0, p2_1, p2_2, p2_3, p2_4, p2_5,
-        p2_6, p2_7, p2_8, p2_9, p2_10, p2_11, p2_12, p2_13, p2_14, p2_15, p2_16, p2_17, p3_0, p3_1,
-        p3_2, p3_3, p3_4, p3_5, p3_6, p3_7, p3_8, p3_9, p3_10, p3_11, p3_12, p3_13, p3_14, p3_15,
-        p3_16, p3_17, e_0, e_1, e_2, e_3, e_4, e_5, e_6, e_7, e_8, o_0, o_1, o_2, o_3, o_4, o_5,
-        o_6, o_7, o_8, out_0, out_1,
-    );
-}
-
-#[inline(never)]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn medians_rows(
     p0_0: &[u8],
@@ -1088,9 +1040,59 @@ fn medians_rows(
     }
 }
 
-/// The networks for the shared-column median driver.
-pub(super) const NETWORKS: Networks<9, 18, 4> = Networks {
-    sort,
-    pair,
-    medians,
-};
+/// The 9×9 networks for the shared-column median driver.
+pub(super) struct Median9;
+
+impl Networks<9, 18, 4> for Median9 {
+    /// Sorts the rows `r` column by column into the rank rows `s` (52 ops each).
+    #[inline(always)]
+    fn sort(r: [&[u8]; 9], s: [&mut [u8]; 9]) {
+        let [r_0, r_1, r_2, r_3, r_4, r_5, r_6, r_7, r_8] = r;
+        let [s_0, s_1, s_2, s_3, s_4, s_5, s_6, s_7, s_8] = s;
+        sort_rows(
+            r_0, r_1, r_2, r_3, r_4, r_5, r_6, r_7, r_8, s_0, s_1, s_2, s_3, s_4, s_5, s_6, s_7,
+            s_8,
+        );
+    }
+
+    /// Merges sorted columns `a` and `b` at every index into `m` (60 ops each).
+    #[inline(always)]
+    fn pair(a: [&[u8]; 9], b: [&[u8]; 9], m: [&mut [u8]; 18]) {
+        let [a_0, a_1, a_2, a_3, a_4, a_5, a_6, a_7, a_8] = a;
+        let [b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7, b_8] = b;
+        let [m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9, m_10, m_11, m_12, m_13, m_14, m_15, m_16, m_17] =
+            m;
+        pair_rows(
+            a_0, a_1, a_2, a_3, a_4, a_5, a_6, a_7, a_8, b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7,
+            b_8, m_0, m_1, m_2, m_3, m_4, m_5, m_6, m_7, m_8, m_9, m_10, m_11, m_12, m_13, m_14,
+            m_15, m_16, m_17,
+        );
+    }
+
+    /// Two neighbouring medians at every index from the merged pairs `p` (574 ops):
+    /// `out[0]` with column `e`, `out[1]` with column `o`.
+    #[inline(always)]
+    fn medians(p: [[&[u8]; 18]; 4], e: [&[u8]; 9], o: [&[u8]; 9], out: [&mut [u8]; 2]) {
+        let [p0, p1, p2, p3] = p;
+        let [p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p0_10, p0_11, p0_12, p0_13, p0_14, p0_15, p0_16, p0_17] =
+            p0;
+        let [p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9, p1_10, p1_11, p1_12, p1_13, p1_14, p1_15, p1_16, p1_17] =
+            p1;
+        let [p2_0, p2_1, p2_2, p2_3, p2_4, p2_5, p2_6, p2_7, p2_8, p2_9, p2_10, p2_11, p2_12, p2_13, p2_14, p2_15, p2_16, p2_17] =
+            p2;
+        let [p3_0, p3_1, p3_2, p3_3, p3_4, p3_5, p3_6, p3_7, p3_8, p3_9, p3_10, p3_11, p3_12, p3_13, p3_14, p3_15, p3_16, p3_17] =
+            p3;
+        let [e_0, e_1, e_2, e_3, e_4, e_5, e_6, e_7, e_8] = e;
+        let [o_0, o_1, o_2, o_3, o_4, o_5, o_6, o_7, o_8] = o;
+        let [out_0, out_1] = out;
+        medians_rows(
+            p0_0, p0_1, p0_2, p0_3, p0_4, p0_5, p0_6, p0_7, p0_8, p0_9, p0_10, p0_11, p0_12, p0_13,
+            p0_14, p0_15, p0_16, p0_17, p1_0, p1_1, p1_2, p1_3, p1_4, p1_5, p1_6, p1_7, p1_8, p1_9,
+            p1_10, p1_11, p1_12, p1_13, p1_14, p1_15, p1_16, p1_17, p2_0, p2_1, p2_2, p2_3, p2_4,
+            p2_5, p2_6, p2_7, p2_8, p2_9, p2_10, p2_11, p2_12, p2_13, p2_14, p2_15, p2_16, p2_17,
+            p3_0, p3_1, p3_2, p3_3, p3_4, p3_5, p3_6, p3_7, p3_8, p3_9, p3_10, p3_11, p3_12, p3_13,
+            p3_14, p3_15, p3_16, p3_17, e_0, e_1, e_2, e_3, e_4, e_5, e_6, e_7, e_8, o_0, o_1, o_2,
+            o_3, o_4, o_5, o_6, o_7, o_8, out_0, out_1,
+        );
+    }
+}
