@@ -113,8 +113,7 @@ fn strip(
             pad(src.row_clamped(yi - ri - 1), start, leaving);
             pad(src.row_clamped(yi + ri), start, entering);
             for ((col, &o), &i) in cols.iter_mut().zip(leaving.iter()).zip(entering.iter()) {
-                remove(col, o);
-                insert(col, i);
+                replace(col, o, i);
             }
         }
         let out = &mut dst.row_mut(y)[x0..x1];
@@ -210,15 +209,21 @@ fn insert(col: &mut Column, v: u8) {
     }
 }
 
-/// Removes value `v` from a column's histograms.
+/// Replaces value `o` by value `i` in a column's histograms; the coarse level
+/// takes both in one vector op.
 #[inline(always)]
-fn remove(col: &mut Column, v: u8) {
-    let (c, f) = ((v >> 4) as usize, (v & 15) as usize);
-    for (b, s) in col[0].iter_mut().zip(&STEP[c]) {
+fn replace(col: &mut Column, o: u8, i: u8) {
+    let (co, fo) = ((o >> 4) as usize, (o & 15) as usize);
+    let (ci, fi) = ((i >> 4) as usize, (i & 15) as usize);
+    for ((b, s), t) in col[0].iter_mut().zip(&STEP[ci]).zip(&STEP[co]) {
+        // `s - t` is −1, 0 or 1 and the count stays in range: wrapping is exact.
+        *b = b.wrapping_add(s.wrapping_sub(*t));
+    }
+    for (b, s) in col[1 + co].iter_mut().zip(&STEP[fo]) {
         *b -= s;
     }
-    for (b, s) in col[1 + c].iter_mut().zip(&STEP[f]) {
-        *b -= s;
+    for (b, s) in col[1 + ci].iter_mut().zip(&STEP[fi]) {
+        *b += s;
     }
 }
 
