@@ -10,14 +10,16 @@
 //!   the window are sorted once per row and shared by neighbouring pixels;
 //!   at k = 3 a pruned selection network runs on 16 pixels at a time, at
 //!   k = 5, 7, 9 generated merge networks (`network5.rs` …) share the work of
-//!   two neighbouring windows on their common columns;
+//!   two neighbouring windows on their common columns; k = 9 only where the
+//!   CPU has vector min/max (SSE2 or NEON), the histogram below otherwise;
 //! * k ≥ 11: Perreault–Hébert constant-time median (`histogram.rs`): per-column
 //!   histograms with a coarse (16-bin) and fine (256-bin) level, updated lazily.
 //!
 //! On x86-64 the networks also have an AVX2 build, chosen at run time when
 //! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state),
-//! which halves their instructions per pixel. The histogram stays SSE2: its
-//! 16-bin vectors gain nothing from 32-byte registers.
+//! which halves their instructions per pixel. The histogram stays SSE2:
+//! compiled for AVX2 the same code measured slower (4.5–5.8 ms against
+//! 2.5–3.3 ms at k = 11, 640×480).
 
 mod histogram;
 mod network;
@@ -27,6 +29,12 @@ mod network9;
 
 use crate::frame::same_size;
 use crate::{Error, Frame, FrameMut};
+
+/// Whether k = 9 runs its network, which needs vector min/max to beat the
+/// histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M) the
+/// network costs 1 380 instructions per pixel against the histogram's 821
+/// (armv7, `qemu-arm` icount).
+const NETWORK_9: bool = cfg!(any(target_feature = "sse2", target_feature = "neon"));
 
 /// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
 const MAX_LANES: usize = 32;
@@ -47,7 +55,8 @@ pub fn check_kernel(k: usize) -> Result<(), Error> {
 pub const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
         0..=2 => 0,
-        3 | 5 | 7 | 9 => network::scratch_len(width, k),
+        3 | 5 | 7 => network::scratch_len(width, k),
+        9 if NETWORK_9 => network::scratch_len(width, k),
         _ => histogram::scratch_len(width, k),
     }
 }
@@ -110,7 +119,7 @@ fn run<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratc
         3 => network::median3::<L>(src, dst, scratch),
         5 => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
         7 => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
-        9 => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
+        9 if NETWORK_9 => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
         _ => histogram::median(src, dst, k, scratch),
     }
 }
