@@ -70,7 +70,11 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         height: h,
     };
     if !a.json {
-        say!("{w}x{h}, {} repetitions per stage, median time", a.reps);
+        say!(
+            "{w}x{h}, {} repetitions per stage, median time; median networks on {}",
+            a.reps,
+            homing_core::median::instruction_set()
+        );
         say!("{:<8} {:>4} {:>12} {:>10}", "stage", "k", "µs", "fps");
     }
 

@@ -99,6 +99,22 @@ pub fn median(
 #[cfg(target_arch = "x86_64")]
 cpufeatures::new!(avx2, "avx2");
 
+/// The vector instructions the median's networks (k ≤ 9) use on this CPU:
+/// `"AVX2"`, `"SSE2"`, `"NEON"` or `"scalar"`.
+pub fn instruction_set() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    if avx2::get() {
+        return "AVX2";
+    }
+    if cfg!(target_feature = "sse2") {
+        "SSE2"
+    } else if cfg!(target_feature = "neon") {
+        "NEON"
+    } else {
+        "scalar"
+    }
+}
+
 /// [`run`] compiled for AVX2: every vectorised loop below it is inlined, so
 /// it runs on 32 pixels per instruction instead of SSE2's 16.
 #[cfg(target_arch = "x86_64")]
