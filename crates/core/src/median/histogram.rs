@@ -7,12 +7,15 @@
 //! vector add, and finding the median bin is one vector compare and a count
 //! of the bins at or below the median's rank: no search loop. The window
 //! histogram is the sum of `k` column histograms: its coarse level slides along
-//! the row by adding the entering column and subtracting the leaving one; a
-//! fine segment is brought up to date only when the median falls into it
-//! (lazily, from where it was last used, or summed afresh when that is
-//! cheaper). Column counts never exceed k ≤ 255, so column histograms are
-//! bytes; window counts are bytes too up to k = 15 (one vector op per update,
-//! 115 instructions per pixel against 130 with `u16` counts) and `u16` above.
+//! the row by adding the entering column and subtracting the leaving one. Only
+//! the fine segment the median falls in is kept: it slides along with the
+//! coarse level while the median stays in its coarse bin, and is summed
+//! afresh from the k columns when the median moves to another. (Parking the
+//! other segments to catch them up later, as Perreault and Hébert do,
+//! measured the same: 112 instructions per pixel at k = 11, 150 at k = 63.)
+//! Column counts never exceed k ≤ 255, so column histograms are bytes; window
+//! counts are bytes too up to k = 15 (one vector op per update, 112
+//! instructions per pixel against 128 with `u16` counts) and `u16` above.
 //!
 //! The frame is processed in vertical strips of [`STRIP`] output columns, so
 //! scratch does not grow with the frame width and a strip's column histograms
@@ -65,8 +68,8 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     n * CHUNKS * SEG + 2 * n
 }
 
-/// Median for odd `k` ≥ 3 (used from 11); about 115 x86-64 instructions per
-/// pixel up to k = 15 and 130 above, whatever `k` (counted with `qemu-x86_64`).
+/// Median for odd `k` ≥ 3 (used from 11); about 112 x86-64 instructions per
+/// pixel up to k = 15, 128 at k = 17 and 150 at k = 63 (counted with `qemu-x86_64`).
 pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     let w = src.width();
     let n = strip_columns(w, k);
@@ -131,12 +134,9 @@ fn strip(
 fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let k = 2 * r + 1;
     let mut window_coarse = C::ZERO;
-    // The fine segment in use is kept in `seg`; the others wait in `parked`,
-    // each current as of column `current[c]` (`usize::MAX`: never summed).
-    // Catching a parked segment up costs two column ops per step, summing it
-    // afresh costs k: catch up only while the gap is at most r.
-    let mut parked = [C::ZERO; COARSE];
-    let mut current = [usize::MAX; COARSE];
+    // The window's fine segment of coarse bin `active`: it slides along with
+    // the coarse counts while the median stays in that bin, and is summed
+    // afresh from its k columns when the median moves to another.
     let mut active = COARSE;
     let mut seg = C::ZERO;
     for col in &cols[..k - 1] {
@@ -157,24 +157,9 @@ fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
                 seg.sub(&leave[1 + c]);
             }
         } else {
-            if let (Some(p), Some(at)) = (parked.get_mut(active), current.get_mut(active)) {
-                *p = seg;
-                *at = j.wrapping_sub(1);
-            }
-            let last = current[c];
-            if last == usize::MAX || j - last > r {
-                seg = C::ZERO;
-                for col in cols.get(j..j + k).unwrap_or(&[]) {
-                    seg.add(&col[1 + c]);
-                }
-            } else {
-                seg = parked[c];
-                let leaving = cols.get(last..j).unwrap_or(&[]);
-                let entering = entering.get(last + 1..=j).unwrap_or(&[]);
-                for (enter, leave) in entering.iter().zip(leaving) {
-                    seg.add(&enter[1 + c]);
-                    seg.sub(&leave[1 + c]);
-                }
+            seg = C::ZERO;
+            for col in cols.get(j..j + k).unwrap_or(&[]) {
+                seg.add(&col[1 + c]);
             }
             active = c;
         }

@@ -13,7 +13,8 @@
 //!   two neighbouring windows on their common columns; k = 9 only where the
 //!   CPU has vector min/max (SSE2 or NEON), the histogram below otherwise;
 //! * k ≥ 11: Perreault–Hébert constant-time median (`histogram.rs`): per-column
-//!   histograms with a coarse (16-bin) and fine (256-bin) level, updated lazily.
+//!   histograms with a coarse (16-bin) and fine (256-bin) level, the fine
+//!   level summed only for the coarse bin the median is in.
 //!
 //! On x86-64 the networks also have an AVX2 build, chosen at run time when
 //! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state),
@@ -64,9 +65,9 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
-/// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), a constant of
-/// about 115 x86-64 instructions for k = 11 to 15 and 130 above. `scratch`
-/// must hold [`scratch_len`]`(width, k)` bytes.
+/// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), then about
+/// 112 x86-64 instructions for k = 11 to 15, 128 at 17 and 150 at 63.
+/// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
