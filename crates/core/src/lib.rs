@@ -20,9 +20,10 @@
 //! | [`detect`] | the per-frame detector over borrowed storage |
 //! | [`steer`] | from a detection to a drive [`Command`] |
 //!
-//! No `unsafe` except, on x86-64 only, the calls into the median's SSE2 rank
-//! (`median/histogram.rs`; SSE2 is in the x86-64 baseline) and into its AVX2
-//! build once the CPU has reported AVX2 (`median/mod.rs`).
+//! No `unsafe` except on x86-64: the median's window counts in SSE2 registers
+//! (`median/histogram/sse2.rs`; SSE2 is in the x86-64 baseline) and the call
+//! into the median's AVX2 build once the CPU has reported AVX2
+//! (`median/mod.rs`).
 #![no_std]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]

@@ -25,9 +25,24 @@
 //! padded copies of the leaving and entering rows, which also makes the
 //! replicate border free inside the loops.
 
+#[cfg(not(target_arch = "x86_64"))]
 use core::ops::{AddAssign, SubAssign};
 
 use crate::{Frame, FrameMut};
+
+#[cfg(target_arch = "x86_64")]
+mod sse2;
+
+/// Window counts for k ≤ 15, where a sum over k + 1 columns stays below 256.
+#[cfg(target_arch = "x86_64")]
+type Narrow = sse2::Bytes;
+/// Window counts for k > 15.
+#[cfg(target_arch = "x86_64")]
+type Wide = sse2::Words;
+#[cfg(not(target_arch = "x86_64"))]
+type Narrow = [u8; SEG];
+#[cfg(not(target_arch = "x86_64"))]
+type Wide = [u16; SEG];
 
 const SEG: usize = 16;
 const COARSE: usize = 256 / SEG;
@@ -122,9 +137,9 @@ fn strip(
         let out = &mut dst.row_mut(y)[x0..x1];
         // A window sum covers at most k + 1 columns of at most k each.
         if k * (k + 1) <= u8::MAX as usize {
-            row::<[u8; SEG]>(cols, r, half, out);
+            row::<Narrow>(cols, r, half, out);
         } else {
-            row::<[u16; SEG]>(cols, r, half, out);
+            row::<Wide>(cols, r, half, out);
         }
     }
 }
@@ -133,12 +148,12 @@ fn strip(
 /// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
 fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let k = 2 * r + 1;
-    let mut window_coarse = C::ZERO;
+    let mut window_coarse = C::zero();
     // The window's fine segment of coarse bin `active`: it slides along with
     // the coarse counts while the median stays in that bin, and is summed
     // afresh from its k columns when the median moves to another.
     let mut active = COARSE;
-    let mut seg = C::ZERO;
+    let mut seg = C::zero();
     for col in &cols[..k - 1] {
         window_coarse.add(&col[0]);
     }
@@ -157,7 +172,7 @@ fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
                 seg.sub(&leave[1 + c]);
             }
         } else {
-            seg = C::ZERO;
+            seg = C::zero();
             for col in cols.get(j..j + k).unwrap_or(&[]) {
                 seg.add(&col[1 + c]);
             }
@@ -215,7 +230,7 @@ fn replace(col: &mut Column, o: u8, i: u8) {
 /// A window's cumulative counts over 16 bins (entry `i` counts bins `0..=i`).
 trait Counts: Copy {
     /// No pixels.
-    const ZERO: Self;
+    fn zero() -> Self;
     /// Adds a column's cumulative counts.
     fn add(&mut self, col: &Bins);
     /// Subtracts a column's cumulative counts.
@@ -226,51 +241,24 @@ trait Counts: Copy {
     fn rank(&self, limit: u16) -> usize;
 }
 
-/// One window count: a byte while a window sum stays below 256 (k ≤ 15: one
-/// vector op per update), a `u16` above.
-trait Count: Copy + From<u8> + Into<u16> + AddAssign + SubAssign {
-    const ZERO: Self;
+/// One window count: a byte while a window sum stays below 256 (k ≤ 15), a
+/// `u16` above.
+#[cfg(not(target_arch = "x86_64"))]
+trait Count: Copy + Default + From<u8> + Into<u16> + AddAssign + SubAssign {}
 
-    /// How many leading entries of the cumulative `counts` are at most `limit`.
-    #[inline(always)]
-    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
-        let n: u8 = counts.iter().map(|&v| u8::from(v.into() <= limit)).sum();
-        usize::from(n)
-    }
-}
+#[cfg(not(target_arch = "x86_64"))]
+impl Count for u8 {}
 
-impl Count for u8 {
-    const ZERO: Self = 0;
+#[cfg(not(target_arch = "x86_64"))]
+impl Count for u16 {}
 
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
-        #[allow(unsafe_code)]
-        // SAFETY: `rank8` enables only SSE2, which is in the x86-64 baseline:
-        // every x86-64 CPU has it and this build already assumes it.
-        unsafe {
-            rank8(counts, limit as u8)
-        }
-    }
-}
-
-impl Count for u16 {
-    const ZERO: Self = 0;
-
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn at_most(counts: &[Self; SEG], limit: u16) -> usize {
-        #[allow(unsafe_code)]
-        // SAFETY: `rank16` enables only SSE2, which is in the x86-64 baseline:
-        // every x86-64 CPU has it and this build already assumes it.
-        unsafe {
-            rank16(counts, limit)
-        }
-    }
-}
-
+/// Portable counts, which the compiler vectorises where it can.
+#[cfg(not(target_arch = "x86_64"))]
 impl<C: Count> Counts for [C; SEG] {
-    const ZERO: Self = [C::ZERO; SEG];
+    #[inline(always)]
+    fn zero() -> Self {
+        [C::default(); SEG]
+    }
 
     #[inline(always)]
     fn add(&mut self, col: &Bins) {
@@ -293,49 +281,7 @@ impl<C: Count> Counts for [C; SEG] {
 
     #[inline(always)]
     fn rank(&self, limit: u16) -> usize {
-        C::at_most(self, limit).min(SEG - 1)
+        let n: u8 = self.iter().map(|&v| u8::from(v.into() <= limit)).sum();
+        usize::from(n).min(SEG - 1)
     }
-}
-
-// Cumulative counts never fall, so the bins at or below a limit are a prefix,
-// and their number is the trailing ones of an SSE2 compare mask: a bit scan
-// where portable code pays for a 12-instruction software popcount (the x86-64
-// baseline has no POPCNT). `v <= limit` exactly when `v − limit` saturates to 0.
-
-/// The number of leading bins whose count is at most `limit`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "sse2")]
-fn rank8(counts: &[u8; SEG], limit: u8) -> usize {
-    use core::arch::x86_64::{
-        _mm_cmpeq_epi8, _mm_movemask_epi8, _mm_set1_epi8, _mm_set_epi8, _mm_setzero_si128,
-        _mm_subs_epu8,
-    };
-    let c = counts.map(|v| v as i8);
-    let v = _mm_set_epi8(
-        c[15], c[14], c[13], c[12], c[11], c[10], c[9], c[8], c[7], c[6], c[5], c[4], c[3], c[2],
-        c[1], c[0],
-    );
-    let le = _mm_cmpeq_epi8(
-        _mm_subs_epu8(v, _mm_set1_epi8(limit as i8)),
-        _mm_setzero_si128(),
-    );
-    (_mm_movemask_epi8(le) as u32).trailing_ones() as usize
-}
-
-/// The number of leading bins whose count is at most `limit`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "sse2")]
-fn rank16(counts: &[u16; SEG], limit: u16) -> usize {
-    use core::arch::x86_64::{
-        _mm_cmpeq_epi16, _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_set_epi16,
-        _mm_setzero_si128, _mm_subs_epu16,
-    };
-    let c = counts.map(|v| v as i16);
-    let lo = _mm_set_epi16(c[7], c[6], c[5], c[4], c[3], c[2], c[1], c[0]);
-    let hi = _mm_set_epi16(c[15], c[14], c[13], c[12], c[11], c[10], c[9], c[8]);
-    let l = _mm_set1_epi16(limit as i16);
-    let zero = _mm_setzero_si128();
-    let le_lo = _mm_cmpeq_epi16(_mm_subs_epu16(lo, l), zero);
-    let le_hi = _mm_cmpeq_epi16(_mm_subs_epu16(hi, l), zero);
-    (_mm_movemask_epi8(_mm_packs_epi16(le_lo, le_hi)) as u32).trailing_ones() as usize
 }

@@ -1,0 +1,135 @@
+//! The histogram median's window counts in SSE2 registers (x86-64).
+//!
+//! Held as `[u8; 16]` arrays, the counts were split by the compiler into 8-,
+//! 4-, 2- and 1-byte pieces, loaded and stored around every read of one count.
+//! Held as `__m128i`, a column update is one load and one vector op, a rank a
+//! compare mask and a bit scan (cumulative counts never fall, so the bins at
+//! or below a limit are a prefix: the trailing ones of the mask), and one
+//! count is a 16-byte store and a load. Measured against the arrays: 102
+//! against 112 instructions per pixel at k = 11 (qemu-x86_64), and about 8 %
+//! faster.
+
+use core::arch::x86_64::{
+    __m128i, _mm_add_epi16, _mm_add_epi8, _mm_cmpeq_epi16, _mm_cmpeq_epi8, _mm_loadu_si128,
+    _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_set1_epi8, _mm_setzero_si128,
+    _mm_storeu_si128, _mm_sub_epi16, _mm_sub_epi8, _mm_subs_epu16, _mm_subs_epu8,
+    _mm_unpackhi_epi8, _mm_unpacklo_epi8,
+};
+
+use super::{Bins, Counts};
+
+/// Runs SSE2 intrinsics, which are `unsafe` to call outside `#[target_feature]` code.
+macro_rules! sse2 {
+    ($e:expr) => {{
+        #[allow(unsafe_code)]
+        // SAFETY: SSE2 is in the x86-64 baseline (every x86-64 CPU has it and
+        // this build assumes it), and every pointer passed below is to a live
+        // 16-byte array, read or written unaligned.
+        unsafe {
+            $e
+        }
+    }};
+}
+
+/// Window counts up to 255 (k ≤ 15): 16 bytes.
+#[derive(Clone, Copy)]
+pub(super) struct Bytes(__m128i);
+
+/// Window counts above 255: 16 `u16`s, bins 0–7 and bins 8–15.
+#[derive(Clone, Copy)]
+pub(super) struct Words(__m128i, __m128i);
+
+impl Counts for Bytes {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self(sse2!(_mm_setzero_si128()))
+    }
+
+    #[inline(always)]
+    fn add(&mut self, col: &Bins) {
+        self.0 = sse2!(_mm_add_epi8(self.0, load(col)));
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, col: &Bins) {
+        self.0 = sse2!(_mm_sub_epi8(self.0, load(col)));
+    }
+
+    #[inline(always)]
+    fn at(&self, bin: usize) -> u16 {
+        let mut counts = [0u8; 16];
+        sse2!(_mm_storeu_si128(counts.as_mut_ptr().cast(), self.0));
+        counts[bin % 16].into()
+    }
+
+    #[inline(always)]
+    fn rank(&self, limit: u16) -> usize {
+        // `v ≤ limit` exactly when `v − limit` saturates to 0.
+        let limit = sse2!(_mm_set1_epi8(limit.min(255) as u8 as i8));
+        let le = sse2!(_mm_cmpeq_epi8(
+            _mm_subs_epu8(self.0, limit),
+            _mm_setzero_si128()
+        ));
+        leading(sse2!(_mm_movemask_epi8(le)))
+    }
+}
+
+impl Counts for Words {
+    #[inline(always)]
+    fn zero() -> Self {
+        let zero = sse2!(_mm_setzero_si128());
+        Self(zero, zero)
+    }
+
+    #[inline(always)]
+    fn add(&mut self, col: &Bins) {
+        let (lo, hi) = widen(load(col));
+        self.0 = sse2!(_mm_add_epi16(self.0, lo));
+        self.1 = sse2!(_mm_add_epi16(self.1, hi));
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, col: &Bins) {
+        let (lo, hi) = widen(load(col));
+        self.0 = sse2!(_mm_sub_epi16(self.0, lo));
+        self.1 = sse2!(_mm_sub_epi16(self.1, hi));
+    }
+
+    #[inline(always)]
+    fn at(&self, bin: usize) -> u16 {
+        let mut counts = [0u16; 16];
+        let (lo, hi) = counts.split_at_mut(8);
+        sse2!(_mm_storeu_si128(lo.as_mut_ptr().cast(), self.0));
+        sse2!(_mm_storeu_si128(hi.as_mut_ptr().cast(), self.1));
+        counts[bin % 16]
+    }
+
+    #[inline(always)]
+    fn rank(&self, limit: u16) -> usize {
+        let limit = sse2!(_mm_set1_epi16(limit as i16));
+        let zero = sse2!(_mm_setzero_si128());
+        let lo = sse2!(_mm_cmpeq_epi16(_mm_subs_epu16(self.0, limit), zero));
+        let hi = sse2!(_mm_cmpeq_epi16(_mm_subs_epu16(self.1, limit), zero));
+        leading(sse2!(_mm_movemask_epi8(_mm_packs_epi16(lo, hi))))
+    }
+}
+
+/// A column's 16 counts as a vector.
+#[inline(always)]
+fn load(col: &Bins) -> __m128i {
+    sse2!(_mm_loadu_si128(col.as_ptr().cast()))
+}
+
+/// Bytes widened to `u16`: the low 8 and the high 8.
+#[inline(always)]
+fn widen(v: __m128i) -> (__m128i, __m128i) {
+    let zero = sse2!(_mm_setzero_si128());
+    sse2!((_mm_unpacklo_epi8(v, zero), _mm_unpackhi_epi8(v, zero)))
+}
+
+/// The first bin above the limit, from the compare mask of the bins at or
+/// below it (bin 15 if all are).
+#[inline(always)]
+fn leading(mask: i32) -> usize {
+    ((mask as u32).trailing_ones() as usize).min(15)
+}
