@@ -11,9 +11,9 @@
 
 use core::arch::x86_64::{
     __m128i, _mm_add_epi16, _mm_add_epi8, _mm_cmpeq_epi16, _mm_cmpeq_epi8, _mm_loadu_si128,
-    _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_set1_epi8, _mm_setzero_si128,
-    _mm_storeu_si128, _mm_sub_epi16, _mm_sub_epi8, _mm_subs_epu16, _mm_subs_epu8,
-    _mm_unpackhi_epi8, _mm_unpacklo_epi8,
+    _mm_movemask_epi8, _mm_packs_epi16, _mm_set1_epi16, _mm_setzero_si128, _mm_storeu_si128,
+    _mm_sub_epi16, _mm_sub_epi8, _mm_subs_epu16, _mm_subs_epu8, _mm_unpackhi_epi8,
+    _mm_unpacklo_epi8,
 };
 
 use super::{Bins, Counts};
@@ -64,8 +64,9 @@ impl Counts for Bytes {
 
     #[inline(always)]
     fn rank(&self, limit: u16) -> usize {
-        // `v ≤ limit` exactly when `v − limit` saturates to 0.
-        let limit = sse2!(_mm_set1_epi8(limit.min(255) as u8 as i8));
+        // `v ≤ limit` exactly when `v − limit` saturates to 0. A window holds
+        // at most 225 pixels here, so the limit (at most half of them) is a byte.
+        let limit = load(&SPLAT[usize::from(limit as u8)]);
         let le = sse2!(_mm_cmpeq_epi8(
             _mm_subs_epu8(self.0, limit),
             _mm_setzero_si128()
@@ -113,6 +114,18 @@ impl Counts for Words {
         leading(sse2!(_mm_movemask_epi8(_mm_packs_epi16(lo, hi))))
     }
 }
+
+/// `SPLAT[v]` is 16 copies of `v`: one load, where a byte broadcast from a
+/// register takes four shuffles in SSE2.
+static SPLAT: [[u8; 16]; 256] = {
+    let mut t = [[0; 16]; 256];
+    let mut v = 0;
+    while v < 256 {
+        t[v] = [v as u8; 16];
+        v += 1;
+    }
+    t
+};
 
 /// A column's 16 counts as a vector.
 #[inline(always)]
