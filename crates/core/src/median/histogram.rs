@@ -14,8 +14,10 @@
 //! other segments to catch them up later, as Perreault and Hébert do,
 //! measured the same: 112 instructions per pixel at k = 11, 150 at k = 63.)
 //! Column counts never exceed k ≤ 255, so column histograms are bytes; window
-//! counts are bytes too up to k = 15 (one vector op per update, 112
-//! instructions per pixel against 128 with `u16` counts) and `u16` above.
+//! counts are bytes too up to k = 15 (one vector op per update: 97 x86-64
+//! instructions per pixel at k = 15 against 128 at k = 17 with `u16` counts)
+//! and `u16` above. On x86-64 the window counts are SSE2 vectors (`sse2.rs`),
+//! and the `u16` ones one AVX2 vector in the median's AVX2 build (`avx2.rs`).
 //!
 //! The frame is processed in vertical strips of [`STRIP`] output columns, so
 //! scratch does not grow with the frame width and a strip's column histograms
@@ -31,6 +33,8 @@ use core::ops::{AddAssign, SubAssign};
 use crate::{Frame, FrameMut};
 
 #[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
 mod sse2;
 
 /// Window counts for k ≤ 15, where a sum over k + 1 columns stays below 256.
@@ -38,11 +42,14 @@ mod sse2;
 type Narrow = sse2::Bytes;
 /// Window counts for k > 15.
 #[cfg(target_arch = "x86_64")]
-type Wide = sse2::Words;
+pub(super) type Wide = sse2::Words;
+/// Window counts for k > 15 in the median's AVX2 build.
+#[cfg(target_arch = "x86_64")]
+pub(super) type WideAvx2 = avx2::Words;
 #[cfg(not(target_arch = "x86_64"))]
 type Narrow = [u8; SEG];
 #[cfg(not(target_arch = "x86_64"))]
-type Wide = [u16; SEG];
+pub(super) type Wide = [u16; SEG];
 
 const SEG: usize = 16;
 const COARSE: usize = 256 / SEG;
@@ -83,9 +90,16 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     n * CHUNKS * SEG + 2 * n
 }
 
-/// Median for odd `k` ≥ 3 (used from 11); about 112 x86-64 instructions per
-/// pixel up to k = 15, 128 at k = 17 and 150 at k = 63 (counted with `qemu-x86_64`).
-pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
+/// Median for odd `k` ≥ 3 (used from 11), `W` the window counts above k = 15;
+/// per pixel about 97 x86-64 instructions up to k = 15, 128 at k = 17 and 151
+/// at k = 63, or 85, 97 and 114 in the AVX2 build (counted with `qemu-x86_64`).
+#[inline(always)]
+pub(super) fn median<W: Counts>(
+    src: &Frame<'_>,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    scratch: &mut [u8],
+) {
     let w = src.width();
     let n = strip_columns(w, k);
     let (hist, lines) = scratch[..scratch_len(w, k)].split_at_mut(n * CHUNKS * SEG);
@@ -94,7 +108,7 @@ pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch:
     let mut x0 = 0;
     while x0 < w {
         let x1 = (x0 + STRIP).min(w);
-        strip(src, dst, k / 2, x0, &mut cols[..x1 - x0 + k - 1], lines);
+        strip::<W>(src, dst, k / 2, x0, &mut cols[..x1 - x0 + k - 1], lines);
         x0 = x1;
     }
 }
@@ -102,7 +116,8 @@ pub(super) fn median(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch:
 /// Writes the median of output columns `x0..` of every row, as many as the
 /// column histograms `cols` (from column `x0 − r`) cover; `lines` holds two
 /// padded rows of `cols.len()` bytes.
-fn strip(
+#[inline(always)]
+fn strip<W: Counts>(
     src: &Frame<'_>,
     dst: &mut FrameMut<'_>,
     r: usize,
@@ -139,13 +154,14 @@ fn strip(
         if k * (k + 1) <= u8::MAX as usize {
             row::<Narrow>(cols, r, half, out);
         } else {
-            row::<Wide>(cols, r, half, out);
+            row::<W>(cols, r, half, out);
         }
     }
 }
 
 /// Writes one row's medians into `out` from the column histograms `cols`
 /// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
+#[inline(always)]
 fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let k = 2 * r + 1;
     let mut window_coarse = C::zero();
@@ -228,7 +244,7 @@ fn replace(col: &mut Column, o: u8, i: u8) {
 }
 
 /// A window's cumulative counts over 16 bins (entry `i` counts bins `0..=i`).
-trait Counts: Copy {
+pub(super) trait Counts: Copy {
     /// No pixels.
     fn zero() -> Self;
     /// Adds a column's cumulative counts.

@@ -16,11 +16,11 @@
 //!   histograms with a coarse (16-bin) and fine (256-bin) level, the fine
 //!   level summed only for the coarse bin the median is in.
 //!
-//! On x86-64 the networks also have an AVX2 build, chosen at run time when
-//! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state),
-//! which halves their instructions per pixel. The histogram stays SSE2:
-//! compiled for AVX2 the same code measured slower (4.5–5.8 ms against
-//! 2.5–3.3 ms at k = 11, 640×480).
+//! On x86-64 the whole median also has an AVX2 build, chosen at run time when
+//! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state).
+//! It halves the networks' instructions per pixel, and the histogram's `u16`
+//! window counts (k > 15) take one 256-bit register instead of two 128-bit
+//! ones: 97 instead of 128 instructions per pixel at k = 17.
 
 mod histogram;
 mod network;
@@ -66,7 +66,8 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
 /// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), then about
-/// 112 x86-64 instructions for k = 11 to 15, 128 at 17 and 150 at 63.
+/// 97 x86-64 instructions for k = 11 to 15, 128 at 17 and 151 at 63 (85, 97
+/// and 114 with AVX2).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
@@ -93,7 +94,7 @@ pub fn median(
         };
         return Ok(());
     }
-    run::<16>(src, dst, k, scratch);
+    run::<16, histogram::Wide>(src, dst, k, scratch);
     Ok(())
 }
 
@@ -121,12 +122,18 @@ pub fn instruction_set() -> &'static str {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn median_avx2(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
-    run::<32>(src, dst, k, scratch);
+    run::<32, histogram::WideAvx2>(src, dst, k, scratch);
 }
 
-/// The median at `k` after the checks, with `L` pixels per k = 3 vector.
+/// The median at `k` after the checks, with `L` pixels per k = 3 vector and
+/// `W` the histogram's window counts above k = 15.
 #[inline(always)]
-fn run<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
+fn run<const L: usize, W: histogram::Counts>(
+    src: &Frame<'_>,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    scratch: &mut [u8],
+) {
     match k {
         1 => {
             for y in 0..src.height() {
@@ -137,6 +144,6 @@ fn run<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratc
         5 => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
         7 => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
         9 if NETWORK_9 => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
-        _ => histogram::median(src, dst, k, scratch),
+        _ => histogram::median::<W>(src, dst, k, scratch),
     }
 }

@@ -7,7 +7,7 @@
 //! or below a limit are a prefix: the trailing ones of the mask), and one
 //! count is a 16-byte store and a load. Measured against the arrays: 102
 //! against 112 instructions per pixel at k = 11 (qemu-x86_64), and about 8 %
-//! faster.
+//! faster; the broadcast table below then took it to 96.
 
 use core::arch::x86_64::{
     __m128i, _mm_add_epi16, _mm_add_epi8, _mm_cmpeq_epi16, _mm_cmpeq_epi8, _mm_loadu_si128,
@@ -37,7 +37,7 @@ pub(super) struct Bytes(__m128i);
 
 /// Window counts above 255: 16 `u16`s, bins 0–7 and bins 8–15.
 #[derive(Clone, Copy)]
-pub(super) struct Words(__m128i, __m128i);
+pub(in crate::median) struct Words(__m128i, __m128i);
 
 impl Counts for Bytes {
     #[inline(always)]

@@ -1,0 +1,73 @@
+//! The histogram median's `u16` window counts (k > 15) in one AVX2 register.
+//!
+//! SSE2 needs two registers and an unpack per half for them; here a column's
+//! 16 byte counts widen and add in two instructions, and the rank is one
+//! compare mask over all 16 bins.
+
+use core::arch::x86_64::{
+    __m256i, _mm256_add_epi16, _mm256_cmpeq_epi16, _mm256_cvtepu8_epi16, _mm256_movemask_epi8,
+    _mm256_set1_epi16, _mm256_setzero_si256, _mm256_storeu_si256, _mm256_sub_epi16,
+    _mm256_subs_epu16, _mm_loadu_si128,
+};
+
+use super::{Bins, Counts};
+
+/// Runs AVX2 intrinsics, which are `unsafe` to call outside `#[target_feature]` code.
+macro_rules! avx2 {
+    ($e:expr) => {{
+        #[allow(unsafe_code)]
+        // SAFETY: `Words` is only used by the median's AVX2 build, which runs
+        // only after CPUID has reported AVX2 (`median/mod.rs`); every pointer
+        // passed below is to a live 16- or 32-byte array, read or written
+        // unaligned.
+        unsafe {
+            $e
+        }
+    }};
+}
+
+/// Window counts above 255: 16 `u16`s.
+#[derive(Clone, Copy)]
+pub(in crate::median) struct Words(__m256i);
+
+impl Counts for Words {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self(avx2!(_mm256_setzero_si256()))
+    }
+
+    #[inline(always)]
+    fn add(&mut self, col: &Bins) {
+        self.0 = avx2!(_mm256_add_epi16(self.0, widen(col)));
+    }
+
+    #[inline(always)]
+    fn sub(&mut self, col: &Bins) {
+        self.0 = avx2!(_mm256_sub_epi16(self.0, widen(col)));
+    }
+
+    #[inline(always)]
+    fn at(&self, bin: usize) -> u16 {
+        let mut counts = [0u16; 16];
+        avx2!(_mm256_storeu_si256(counts.as_mut_ptr().cast(), self.0));
+        counts[bin % 16]
+    }
+
+    #[inline(always)]
+    fn rank(&self, limit: u16) -> usize {
+        // `v ≤ limit` exactly when `v − limit` saturates to 0; two mask bits a bin.
+        let limit = avx2!(_mm256_set1_epi16(limit as i16));
+        let le = avx2!(_mm256_cmpeq_epi16(
+            _mm256_subs_epu16(self.0, limit),
+            _mm256_setzero_si256()
+        ));
+        let mask = avx2!(_mm256_movemask_epi8(le)) as u32;
+        (mask.trailing_ones() as usize / 2).min(15)
+    }
+}
+
+/// A column's 16 byte counts widened to `u16`.
+#[inline(always)]
+fn widen(col: &Bins) -> __m256i {
+    avx2!(_mm256_cvtepu8_epi16(_mm_loadu_si128(col.as_ptr().cast())))
+}
