@@ -71,7 +71,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
     };
     if !a.json {
         say!(
-            "{w}x{h}, {} repetitions per stage, median time; median networks on {}",
+            "{w}x{h}, {} repetitions per stage, median time; median on {}",
             a.reps,
             homing_core::median::instruction_set()
         );

@@ -159,6 +159,9 @@ fn strip<W: Counts>(
     }
 }
 
+/// A column without pixels: what leaves the window before its first output.
+const EMPTY: Column = [[0; SEG]; CHUNKS];
+
 /// Writes one row's medians into `out` from the column histograms `cols`
 /// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
 #[inline(always)]
@@ -176,17 +179,13 @@ fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let entering = &cols[k - 1..];
     for (j, (px, enter)) in out.iter_mut().zip(entering).enumerate() {
         window_coarse.add(&enter[0]);
-        let leave = j.checked_sub(1).and_then(|l| cols.get(l));
-        if let Some(leave) = leave {
-            window_coarse.sub(&leave[0]);
-        }
+        let leave = cols.get(j.wrapping_sub(1)).unwrap_or(&EMPTY);
+        window_coarse.sub(&leave[0]);
         let c = window_coarse.rank(half);
         let below = if c == 0 { 0 } else { window_coarse.at(c - 1) };
         if c == active {
             seg.add(&enter[1 + c]);
-            if let Some(leave) = leave {
-                seg.sub(&leave[1 + c]);
-            }
+            seg.sub(&leave[1 + c]);
         } else {
             seg = C::zero();
             for col in cols.get(j..j + k).unwrap_or(&[]) {

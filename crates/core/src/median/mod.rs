@@ -33,7 +33,7 @@ use crate::{Error, Frame, FrameMut};
 
 /// Whether k = 9 runs its network, which needs vector min/max to beat the
 /// histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M) the
-/// network costs 1 380 instructions per pixel against the histogram's 821
+/// network costs 1 380 instructions per pixel against the histogram's 804
 /// (armv7, `qemu-arm` icount).
 const NETWORK_9: bool = cfg!(any(target_feature = "sse2", target_feature = "neon"));
 
@@ -101,8 +101,8 @@ pub fn median(
 #[cfg(target_arch = "x86_64")]
 cpufeatures::new!(avx2, "avx2");
 
-/// The vector instructions the median's networks (k ≤ 9) use on this CPU:
-/// `"AVX2"`, `"SSE2"`, `"NEON"` or `"scalar"`.
+/// The vector instructions [`median`] uses on this CPU: `"AVX2"`, `"SSE2"`,
+/// `"NEON"` or `"scalar"`.
 pub fn instruction_set() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     if avx2::get() {
