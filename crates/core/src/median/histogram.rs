@@ -14,8 +14,8 @@
 //! other segments to catch them up later, as Perreault and Hébert do,
 //! measured the same: 112 instructions per pixel at k = 11, 150 at k = 63.)
 //! Column counts never exceed k ≤ 255, so column histograms are bytes; window
-//! counts are bytes too up to k = 15 (one vector op per update: 96 x86-64
-//! instructions per pixel at k = 15 against 124 at k = 17 with `u16` counts)
+//! counts are bytes too up to k = 15 (one vector op per update: 97 x86-64
+//! instructions per pixel at k = 15 against 128 at k = 17 with `u16` counts)
 //! and `u16` above. On x86-64 the window counts are SSE2 vectors (`sse2.rs`),
 //! and the `u16` ones one AVX2 vector in the median's AVX2 build (`avx2.rs`).
 //!
@@ -91,8 +91,8 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
 }
 
 /// Median for odd `k` ≥ 3 (used from 11), `W` the window counts above k = 15;
-/// per pixel about 95 x86-64 instructions up to k = 15, 124 at k = 17 and 147
-/// at k = 63, or 82, 94 and 111 in the AVX2 build (counted with `qemu-x86_64`).
+/// per pixel about 97 x86-64 instructions up to k = 15, 128 at k = 17 and 151
+/// at k = 63, or 85, 97 and 114 in the AVX2 build (counted with `qemu-x86_64`).
 #[inline(always)]
 pub(super) fn median<W: Counts>(
     src: &Frame<'_>,
@@ -159,9 +159,6 @@ fn strip<W: Counts>(
     }
 }
 
-/// A column without pixels: what leaves the window before its first output.
-const EMPTY: Column = [[0; SEG]; CHUNKS];
-
 /// Writes one row's medians into `out` from the column histograms `cols`
 /// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
 #[inline(always)]
@@ -179,13 +176,17 @@ fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
     let entering = &cols[k - 1..];
     for (j, (px, enter)) in out.iter_mut().zip(entering).enumerate() {
         window_coarse.add(&enter[0]);
-        let leave = cols.get(j.wrapping_sub(1)).unwrap_or(&EMPTY);
-        window_coarse.sub(&leave[0]);
+        let leave = j.checked_sub(1).and_then(|l| cols.get(l));
+        if let Some(leave) = leave {
+            window_coarse.sub(&leave[0]);
+        }
         let c = window_coarse.rank(half);
         let below = if c == 0 { 0 } else { window_coarse.at(c - 1) };
         if c == active {
             seg.add(&enter[1 + c]);
-            seg.sub(&leave[1 + c]);
+            if let Some(leave) = leave {
+                seg.sub(&leave[1 + c]);
+            }
         } else {
             seg = C::zero();
             for col in cols.get(j..j + k).unwrap_or(&[]) {

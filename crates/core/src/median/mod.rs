@@ -20,7 +20,7 @@
 //! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state).
 //! It halves the networks' instructions per pixel, and the histogram's `u16`
 //! window counts (k > 15) take one 256-bit register instead of two 128-bit
-//! ones: 94 instead of 124 instructions per pixel at k = 17.
+//! ones: 97 instead of 128 instructions per pixel at k = 17.
 
 mod histogram;
 mod network;
@@ -66,8 +66,8 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 ///
 /// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
 /// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), then about
-/// 95 x86-64 instructions for k = 11 to 15, 124 at 17 and 147 at 63 (82, 94
-/// and 111 with AVX2).
+/// 97 x86-64 instructions for k = 11 to 15, 128 at 17 and 151 at 63 (85, 97
+/// and 114 with AVX2).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &Frame<'_>,
