@@ -14,7 +14,7 @@
 //! other segments to catch them up later, as Perreault and Hébert do,
 //! measured the same: 112 instructions per pixel at k = 11, 150 at k = 63.)
 //! Column counts never exceed k ≤ 255, so column histograms are bytes; window
-//! counts are bytes too up to k = 15 (one vector op per update: 97 x86-64
+//! counts are bytes too up to k = 15 (one vector op per update: 98 x86-64
 //! instructions per pixel at k = 15 against 128 at k = 17 with `u16` counts)
 //! and `u16` above. On x86-64 the window counts are SSE2 vectors (`sse2.rs`),
 //! and the `u16` ones one AVX2 vector in the median's AVX2 build (`avx2.rs`).
