@@ -6,8 +6,8 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use homing_capture::synthetic::Scene;
 use homing_core::{
-    majority, median, negate, scan, to_gray, Config, Detector, Frame, FrameMut, Mask, Mode,
-    PackedFrame, PixelFormat, Span, Target,
+    majority, mask, median, negate, scan, to_gray, Config, Detector, FrameMut, FrameRef, Mask,
+    MinCount, Mode, PackedFrame, PixelFormat, Scan, Span, Target, TargetRef,
 };
 use std::hint::black_box;
 
@@ -36,7 +36,7 @@ fn disc(size: usize) -> Vec<u8> {
 
 fn stages(c: &mut Criterion) {
     let gray = scene();
-    let frame = Frame::packed(&gray, W, H).unwrap();
+    let frame = FrameRef::packed(&gray, W, H).unwrap();
     let rgb: Vec<u8> = gray.iter().flat_map(|&v| [v, v / 2, 255 - v]).collect();
     let mut out = vec![0u8; W * H];
 
@@ -90,45 +90,52 @@ fn stages(c: &mut Criterion) {
         &mut sums,
     )
     .unwrap();
-    let bin = Frame::packed(&binary, W, H).unwrap();
+    let bin = FrameRef::packed(&binary, W, H).unwrap();
     let disc_img = disc(41);
-    let disc_frame = Frame::packed(&disc_img, 41, 41).unwrap();
-    let mut spans = vec![Span::default(); Mask::spans_needed(&disc_frame)];
-    let mask = Mask::from_frame(&disc_frame, &mut spans).unwrap();
-    c.bench_function("scan/box41", |b| {
-        let t = Target::Box {
-            width: 41,
-            height: 41,
-        };
-        b.iter(|| black_box(scan(&bin, 1, &t, 0, Mode::Best, &mut sums).unwrap()))
-    });
-    c.bench_function("scan/disc41", |b| {
-        let t = Target::Mask(&mask);
-        b.iter(|| black_box(scan(&bin, 1, &t, 0, Mode::Best, &mut sums).unwrap()))
-    });
-
-    let mut det_bin = vec![0u8; Detector::binary_len(W, H)];
-    let mut det_sums = vec![0u32; Detector::sums_len(W)];
-    let mut det = Detector::new(&mut det_bin, &mut det_sums, W, H).unwrap();
-    let config = Config {
-        median: 11,
-        bright: 160,
-        min_count: 400,
+    let disc_frame = FrameRef::packed(&disc_img, 41, 41).unwrap();
+    let spans = vec![Span::default(); mask::spans_needed(&disc_frame)];
+    let disc_mask = Mask::from_frame(&disc_frame, spans).unwrap();
+    let params = |target| Scan {
+        bright: 1,
+        target,
+        min_count: 0,
         mode: Mode::Best,
     };
-    let target = Target::Box {
+    const BOX: TargetRef<'static> = Target::Box {
         width: 41,
         height: 41,
     };
+    c.bench_function("scan/box41", |b| {
+        b.iter(|| black_box(scan(&bin, &params(BOX), &mut sums).unwrap()))
+    });
+    c.bench_function("scan/disc41", |b| {
+        let t = Target::Mask(disc_mask.view());
+        b.iter(|| black_box(scan(&bin, &params(t), &mut sums).unwrap()))
+    });
+
+    let config = Config {
+        median: 11,
+        bright: 160,
+        min_count: MinCount::Pixels(400),
+        mode: Mode::Best,
+    };
+    let mut det = Detector::new(
+        vec![0u8; Detector::binary_len(W, H)],
+        vec![0u32; Detector::sums_len(W)],
+        (W, H),
+        config,
+        BOX,
+    )
+    .unwrap();
     c.bench_function("detect/fused-k11", |b| {
-        b.iter(|| black_box(det.detect(&frame, &config, &target).unwrap()))
+        b.iter(|| black_box(det.detect(&frame).unwrap()))
     });
     c.bench_function("frame/rgb24-k11", |b| {
         let src = PackedFrame::new(&rgb, W, H, 3 * W, PixelFormat::Rgb24).unwrap();
         b.iter(|| {
             to_gray(&src, &mut FrameMut::packed(&mut out, W, H).unwrap()).unwrap();
-            let g = Frame::packed(&out, W, H).unwrap();
-            black_box(det.detect(&g, &config, &target).unwrap())
+            let g = FrameRef::packed(&out, W, H).unwrap();
+            black_box(det.detect(&g).unwrap())
         })
     });
 }

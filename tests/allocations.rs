@@ -11,7 +11,7 @@ use std::time::Duration;
 use homing_capture::camera::{CameraConfig, Device, Filled, StreamFormat};
 use homing_capture::synthetic::Scene;
 use homing_capture::{Camera, CaptureError, FrameSource};
-use homing_core::{Config, Detector, Frame, FrameMut, Steer, Target};
+use homing_core::{Config, Detector, FrameMut, FrameRef, MinCount, Span, Steer, Target};
 
 /// The system allocator, counting every allocation.
 struct Counting;
@@ -69,13 +69,23 @@ fn the_detector_and_steering_allocate_nothing_per_frame() {
             buf
         })
         .collect();
-    let mut binary = vec![0u8; Detector::binary_len(W, H)];
-    let mut sums = vec![0u32; Detector::sums_len(W)];
-    let mut detector = Detector::new(&mut binary, &mut sums, W, H).unwrap();
-    let target = Target::Box {
-        width: 41,
-        height: 41,
-    };
+    let mut detectors: Vec<_> = [3, 5, 11]
+        .into_iter()
+        .map(|median| {
+            let config = Config {
+                median,
+                min_count: MinCount::Pixels(800),
+                ..Config::default()
+            };
+            let target = Target::<Vec<Span>>::Box {
+                width: 41,
+                height: 41,
+            };
+            let binary = vec![0u8; Detector::binary_len(W, H)];
+            let sums = vec![0u32; Detector::sums_len(W)];
+            Detector::new(binary, sums, (W, H), config, target).unwrap()
+        })
+        .collect();
     let steer = Steer::default();
     let mut found = 0;
     // The counter does count.
@@ -83,15 +93,10 @@ fn the_detector_and_steering_allocate_nothing_per_frame() {
     std::hint::black_box(Vec::<u8>::with_capacity(1));
     assert_eq!(allocations() - before, 1);
     let before = allocations();
-    for round in 0..3 {
+    for detector in &mut detectors {
         for (i, frame) in frames.iter().enumerate() {
-            let config = Config {
-                median: [3, 5, 11][round],
-                min_count: 800,
-                ..Config::default()
-            };
-            let frame = Frame::packed(frame, W, H).unwrap();
-            let detection = detector.detect(&frame, &config, &target).unwrap();
+            let frame = FrameRef::packed(frame, W, H).unwrap();
+            let detection = detector.detect(&frame).unwrap();
             found += detection.is_some() as usize;
             std::hint::black_box(steer.command(detection.as_ref(), W));
             std::hint::black_box(i);

@@ -3,7 +3,9 @@
 //! `first` mode), with a box and with a mask, from PNG and JPEG; the scene
 //! without the object reports none.
 
-use homing_core::{Config, Detector, Frame, Mask, Mode, Span, Target};
+use homing_core::{
+    mask, Config, Detector, FrameRef, Mask, MinCount, Mode, Span, Target, TargetRef,
+};
 
 fn gray(name: &str) -> (Vec<u8>, usize, usize) {
     let path = format!("{}/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -12,37 +14,35 @@ fn gray(name: &str) -> (Vec<u8>, usize, usize) {
     (img.into_raw(), w, h)
 }
 
-fn detect(name: &str, target: &Target<'_>, config: &Config) -> Option<homing_core::Detection> {
+fn detect(name: &str, target: TargetRef<'_>, config: Config) -> Option<homing_core::Detection> {
     let (data, w, h) = gray(name);
-    let mut binary = vec![0u8; Detector::binary_len(w, h)];
-    let mut sums = vec![0u32; Detector::sums_len(w)];
-    let mut det = Detector::new(&mut binary, &mut sums, w, h).unwrap();
-    det.detect(&Frame::packed(&data, w, h).unwrap(), config, target)
-        .unwrap()
+    let binary = vec![0u8; Detector::binary_len(w, h)];
+    let sums = vec![0u32; Detector::sums_len(w)];
+    let mut det = Detector::new(binary, sums, (w, h), config, target).unwrap();
+    det.detect(&FrameRef::packed(&data, w, h).unwrap()).unwrap()
 }
+
+const BOX: TargetRef<'static> = Target::Box {
+    width: 41,
+    height: 41,
+};
 
 #[test]
 fn finds_the_object_at_its_centroid() {
     let (mask_data, mw, mh) = gray("disc37.png");
-    let mask_frame = Frame::packed(&mask_data, mw, mh).unwrap();
-    let mut spans = vec![Span::default(); Mask::spans_needed(&mask_frame)];
-    let mask = Mask::from_frame(&mask_frame, &mut spans).unwrap();
-    let boxed = Target::Box {
-        width: 41,
-        height: 41,
-    };
+    let mask_frame = FrameRef::packed(&mask_data, mw, mh).unwrap();
+    let spans = vec![Span::default(); mask::spans_needed(&mask_frame)];
+    let mask = Mask::from_frame(&mask_frame, spans).unwrap();
     for name in ["target.png", "target.jpg"] {
         for k in [3, 5, 7, 11] {
             for mode in [Mode::First, Mode::Best] {
-                for (target, area) in [(boxed, 41 * 41), (Target::Mask(&mask), mask.area())] {
+                for target in [BOX, Target::Mask(mask.view())] {
                     let config = Config {
                         median: k,
-                        bright: 160,
-                        min_count: area / 2,
                         mode,
+                        ..Config::default()
                     };
-                    let d =
-                        detect(name, &target, &config).unwrap_or_else(|| panic!("{name} k={k}"));
+                    let d = detect(name, target, config).unwrap_or_else(|| panic!("{name} k={k}"));
                     // `best` centres the window on the object; `first` stops at the
                     // first window over the threshold, which may cut the object.
                     let tolerance = if mode == Mode::Best { 1.0 } else { 9.0 };
@@ -60,21 +60,10 @@ fn reports_nothing_without_the_object() {
     for k in [3, 5, 11] {
         let config = Config {
             median: k,
-            bright: 160,
-            min_count: 41 * 41 / 2,
             mode: Mode::First,
+            ..Config::default()
         };
-        assert_eq!(
-            detect(
-                "empty.png",
-                &Target::Box {
-                    width: 41,
-                    height: 41
-                },
-                &config
-            ),
-            None
-        );
+        assert_eq!(detect("empty.png", BOX, config), None);
     }
 }
 
@@ -84,27 +73,10 @@ fn noise_alone_fools_an_unfiltered_detector_less_than_the_object() {
     // is still the best window, but the count near the noise floor is higher.
     let config = Config {
         median: 1,
-        bright: 160,
-        min_count: 0,
-        mode: Mode::Best,
+        min_count: MinCount::Pixels(0),
+        ..Config::default()
     };
-    let with = detect(
-        "target.png",
-        &Target::Box {
-            width: 41,
-            height: 41,
-        },
-        &config,
-    )
-    .unwrap();
-    let without = detect(
-        "empty.png",
-        &Target::Box {
-            width: 41,
-            height: 41,
-        },
-        &config,
-    )
-    .unwrap();
+    let with = detect("target.png", BOX, config).unwrap();
+    let without = detect("empty.png", BOX, config).unwrap();
     assert!(with.count > 2 * without.count, "{with:?} vs {without:?}");
 }

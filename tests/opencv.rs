@@ -2,7 +2,7 @@
 //! `medianBlur` and `cvtColor(RGB2GRAY)`: vectors made by
 //! `fixtures/opencv/generate.py` (OpenCV 5.1.0), checked packed and strided.
 
-use homing_core::{median, to_gray, Frame, FrameMut, PackedFrame, PixelFormat};
+use homing_core::{median, to_gray, FrameMut, FrameRef, PackedFrame, PixelFormat};
 
 fn le16(b: &[u8]) -> usize {
     u16::from_le_bytes([b[0], b[1]]) as usize
@@ -32,7 +32,7 @@ fn median_matches_opencv() {
             for y in 0..h {
                 padded[y * stride..y * stride + w].copy_from_slice(&src[y * w..(y + 1) * w]);
             }
-            let frame = Frame::new(&padded, w, h, stride).unwrap();
+            let frame = FrameRef::new(&padded, w, h, stride).unwrap();
             let mut out = vec![0u8; w * h];
             let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
             median(

@@ -5,17 +5,17 @@ mod common;
 
 use common::{images, wide_images};
 use homing_core::{
-    fused, majority, median, negate, negate_in_place, scan, threshold, to_gray, Error, Frame,
-    FrameMut, Mask, Mode, PackedFrame, PixelFormat, Rect, Span, Steer, Target,
+    fused, majority, mask, median, negate, negate_in_place, scan, threshold, to_gray, Error,
+    FrameMut, FrameRef, Mask, Mode, PackedFrame, PixelFormat, Rect, Scan, Span, Steer, Target,
 };
 use proptest::prelude::*;
 use reference::Gray;
 
 /// Runs `f` on a strided view of `img` and returns its packed output.
-fn run(img: &Gray, pad: usize, f: impl FnOnce(&Frame<'_>, &mut FrameMut<'_>)) -> Vec<u8> {
+fn run(img: &Gray, pad: usize, f: impl FnOnce(&FrameRef<'_>, &mut FrameMut<'_>)) -> Vec<u8> {
     let stride = img.width + pad;
     let src = img.strided(stride, 0xA5);
-    let frame = Frame::new(&src, img.width, img.height, stride).unwrap();
+    let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
     let mut out = vec![0xEEu8; stride * img.height];
     let mut dst = FrameMut::new(&mut out, img.width, img.height, stride).unwrap();
     f(&frame, &mut dst);
@@ -83,10 +83,11 @@ proptest! {
         prop_assume!(mw <= img.width && mh <= img.height);
         let stride = img.width + pad;
         let src = img.strided(stride, 0xFF);
-        let frame = Frame::new(&src, img.width, img.height, stride).unwrap();
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
         let mut sums = vec![0u32; homing_core::scan::scratch_len(img.width)];
         let mode = if first { Mode::First } else { Mode::Best };
-        let got = scan(&frame, bright, &Target::Box { width: mw, height: mh }, min_count, mode, &mut sums).unwrap();
+        let params = Scan { bright, target: Target::Box { width: mw, height: mh }, min_count, mode };
+        let got = scan(&frame, &params, &mut sums).unwrap();
         let want = reference::scan(&img, bright, &vec![true; mw * mh], mw, mh, min_count, first);
         check_detection(got, want, mw, mh)?;
     }
@@ -101,9 +102,9 @@ proptest! {
     ) {
         prop_assume!(mask.width <= img.width && mask.height <= img.height);
         let bits = mask_bits(&mask);
-        let mframe = Frame::packed(&mask.data, mask.width, mask.height).unwrap();
-        let mut spans = vec![Span::default(); Mask::spans_needed(&mframe)];
-        let m = match Mask::from_frame(&mframe, &mut spans) {
+        let mframe = FrameRef::packed(&mask.data, mask.width, mask.height).unwrap();
+        let mut spans = vec![Span::default(); mask::spans_needed(&mframe)];
+        let m = match Mask::from_frame(&mframe, &mut spans[..]) {
             Ok(m) => m,
             Err(e) => {
                 prop_assert_eq!(e, Error::EmptyWindow);
@@ -114,10 +115,11 @@ proptest! {
         prop_assert_eq!(m.area() as usize, bits.iter().filter(|b| **b).count());
         let stride = img.width + pad;
         let src = img.strided(stride, 0xFF);
-        let frame = Frame::new(&src, img.width, img.height, stride).unwrap();
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
         let mut sums = vec![0u32; homing_core::scan::scratch_len(img.width)];
         let mode = if first { Mode::First } else { Mode::Best };
-        let got = scan(&frame, bright, &Target::Mask(&m), min_count, mode, &mut sums).unwrap();
+        let params = Scan { bright, target: Target::Mask(m.view()), min_count, mode };
+        let got = scan(&frame, &params, &mut sums).unwrap();
         let want = reference::scan(&img, bright, &bits, mask.width, mask.height, min_count, first);
         check_detection(got, want, mask.width, mask.height)?;
     }

@@ -5,15 +5,15 @@ use crate::error::CliError;
 use crate::load;
 use homing_capture::synthetic::Scene;
 use homing_core::{
-    majority, median, negate, scan, to_gray, Config, Detector, Frame, FrameMut, Mode, PackedFrame,
-    PixelFormat, Target,
+    majority, median, negate, scan, to_gray, Config, Detector, FrameMut, FrameRef, MinCount, Mode,
+    PackedFrame, PixelFormat, Scan, Target, TargetRef,
 };
 use serde_json::json;
 use std::hint::black_box;
 use std::time::Instant;
 
 /// The object window every scan and detect stage uses.
-const WINDOW: Target<'static> = Target::Box {
+const WINDOW: TargetRef<'static> = Target::Box {
     width: 41,
     height: 41,
 };
@@ -58,11 +58,10 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
             "the bench image is {w}x{h}; it must be at least 41x41"
         )));
     }
-    let frame = Frame::packed(&gray, w, h).map_err(rt)?;
+    let frame = FrameRef::packed(&gray, w, h).map_err(rt)?;
     let rgb: Vec<u8> = gray.iter().flat_map(|&v| [v, v, v]).collect();
     let rgb_frame = PackedFrame::new(&rgb, w, h, 3 * w, PixelFormat::Rgb24).map_err(rt)?;
     let mut out = vec![0u8; w * h];
-    let mut binary = vec![0u8; Detector::binary_len(w, h)];
     let mut sums = vec![0u32; Detector::sums_len(w)];
     let mut report = Report {
         json: a.json,
@@ -101,37 +100,38 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         &mut sums,
     )
     .map_err(rt)?;
-    let bin = Frame::packed(&out, w, h).map_err(rt)?;
+    let bin = FrameRef::packed(&out, w, h).map_err(rt)?;
     let t = time(a.reps, || {
-        scan(&bin, 1, &WINDOW, 0, Mode::Best, &mut sums)
+        let params = Scan {
+            bright: 1,
+            target: WINDOW,
+            min_count: 0,
+            mode: Mode::Best,
+        };
+        scan(&bin, &params, &mut sums)
             .map(black_box)
             .map(drop)
             .map_err(rt)
     })?;
     report.line("scan", None, t)?;
-    let mut detector = Detector::new(&mut binary, &mut sums, w, h).map_err(rt)?;
     let mut gray_out = vec![0u8; w * h];
+    let mut binary = vec![0u8; Detector::binary_len(w, h)];
     for &k in &ks {
         let config = Config {
             median: k,
+            min_count: MinCount::Pixels(0),
             ..Config::default()
         };
+        let mut detector =
+            Detector::new(&mut binary, &mut sums, (w, h), config, WINDOW).map_err(rt)?;
         let t = time(a.reps, || {
-            detector
-                .detect(&frame, &config, &WINDOW)
-                .map(black_box)
-                .map(drop)
-                .map_err(rt)
+            detector.detect(&frame).map(black_box).map(drop).map_err(rt)
         })?;
         report.line("detect", Some(k), t)?;
         let t = time(a.reps, || {
             to_gray(&rgb_frame, &mut packed(&mut gray_out, w, h)).map_err(rt)?;
-            let g = Frame::packed(&gray_out, w, h).map_err(rt)?;
-            detector
-                .detect(&g, &config, &WINDOW)
-                .map(black_box)
-                .map(drop)
-                .map_err(rt)
+            let g = FrameRef::packed(&gray_out, w, h).map_err(rt)?;
+            detector.detect(&g).map(black_box).map(drop).map_err(rt)
         })?;
         report.line("frame", Some(k), t)?;
     }

@@ -3,7 +3,7 @@
 use crate::args::{DetectArgs, ModeArg};
 use crate::error::CliError;
 use crate::{annotate, load};
-use homing_core::{Config, Detection, Detector, Frame, Mask, Mode, Span, Target};
+use homing_core::{mask, Config, Detection, Detector, Error, Mask, MinCount, Mode, Span, Target};
 use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
@@ -11,37 +11,24 @@ use std::time::Instant;
 /// Runs the detector on every image; a bad image is reported and skipped.
 pub fn run(a: &DetectArgs) -> Result<(), CliError> {
     let k = load::kernel(a.median)?;
-    let mask_img = a.mask.as_deref().map(load::gray).transpose()?;
-    let mut spans = Vec::new();
-    let mask = match &mask_img {
-        Some(m) => {
-            let frame = m.frame();
-            spans.resize(Mask::spans_needed(&frame), Span::default());
-            let mask = Mask::from_frame(&frame, &mut spans).map_err(|e| {
-                CliError::Usage(format!(
-                    "--mask {}: {e}",
-                    a.mask.as_deref().unwrap_or(Path::new("")).display()
-                ))
-            })?;
-            Some(mask)
+    let target = match &a.mask {
+        Some(path) => {
+            let img = load::gray(path)?;
+            let frame = img.frame();
+            let spans = vec![Span::default(); mask::spans_needed(&frame)];
+            let mask = Mask::from_frame(&frame, spans)
+                .map_err(|e| CliError::Usage(format!("--mask {}: {e}", path.display())))?;
+            Target::Mask(mask)
         }
-        None => None,
-    };
-    let target = match &mask {
-        Some(m) => Target::Mask(m),
         None => {
             let (width, height) = load::window(&a.window)?;
             Target::Box { width, height }
         }
     };
-    let area = match &target {
-        Target::Box { width, height } => (width * height) as u32,
-        Target::Mask(m) => m.area(),
-    };
     let config = Config {
         median: k,
         bright: a.bright,
-        min_count: a.min_count.unwrap_or(area / 2),
+        min_count: a.min_count.map(MinCount::Pixels).unwrap_or_default(),
         mode: match a.mode {
             ModeArg::First => Mode::First,
             ModeArg::Best => Mode::Best,
@@ -51,10 +38,10 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
         std::fs::create_dir_all(dir)
             .map_err(|e| CliError::Runtime(format!("{}: cannot create: {e}", dir.display())))?;
     }
-    let mut storage = Storage::default();
+    let mut slot = None;
     let mut failed = 0;
     for path in &a.images {
-        match one(a, path, &config, &target, &mut storage) {
+        match one(a, path, config, &target, &mut slot) {
             Ok(()) => {}
             Err(CliError::BrokenPipe) => return Err(CliError::BrokenPipe),
             Err(e) => {
@@ -72,39 +59,46 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
     }
 }
 
-/// Detector storage, grown to the largest image seen so far.
-#[derive(Default)]
-struct Storage {
-    binary: Vec<u8>,
-    sums: Vec<u32>,
-    size: (usize, usize),
-}
+/// The detector over owned storage.
+type Owned = Detector<Vec<u8>, Vec<u32>, Vec<Span>>;
 
-impl Storage {
-    fn detector(&mut self, width: usize, height: usize) -> Result<Detector<'_>, CliError> {
-        let (w, h) = (self.size.0.max(width), self.size.1.max(height));
-        self.binary.resize(Detector::binary_len(w, h), 0);
-        self.sums.resize(Detector::sums_len(w), 0);
-        self.size = (w, h);
-        Detector::new(&mut self.binary, &mut self.sums, w, h)
-            .map_err(|e| CliError::Runtime(e.to_string()))
+/// The detector for a `width`×`height` image: `slot`'s if it was built for
+/// that size, else a new one over the old one's storage.
+fn detector<'d>(
+    slot: &'d mut Option<Owned>,
+    target: &Target<Vec<Span>>,
+    config: Config,
+    (width, height): (usize, usize),
+) -> Result<&'d mut Owned, Error> {
+    if let Some(d) = slot.take().filter(|d| d.max() == (width, height)) {
+        return Ok(slot.insert(d));
     }
+    let (mut binary, mut sums) = slot
+        .take()
+        .map(|d| {
+            let (b, s, _) = d.into_storage();
+            (b, s)
+        })
+        .unwrap_or_default();
+    binary.resize(Detector::binary_len(width, height), 0);
+    sums.resize(Detector::sums_len(width), 0);
+    let d = Detector::new(binary, sums, (width, height), config, target.clone())?;
+    Ok(slot.insert(d))
 }
 
 fn one(
     a: &DetectArgs,
     path: &Path,
-    config: &Config,
-    target: &Target<'_>,
-    storage: &mut Storage,
+    config: Config,
+    target: &Target<Vec<Span>>,
+    slot: &mut Option<Owned>,
 ) -> Result<(), CliError> {
     let img = load::gray(path)?;
-    let frame: Frame<'_> = img.frame();
-    let mut detector = storage.detector(img.width, img.height)?;
+    let frame = img.frame();
+    let in_file = |e: Error| CliError::Runtime(format!("{}: {e}", path.display()));
+    let detector = detector(slot, target, config, (img.width, img.height)).map_err(in_file)?;
     let start = Instant::now();
-    let found = detector
-        .detect(&frame, config, target)
-        .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
+    let found = detector.detect(&frame).map_err(in_file)?;
     let time_us = start.elapsed().as_secs_f64() * 1e6;
     if a.json {
         say!(

@@ -53,8 +53,8 @@ pub fn gray(path: &Path) -> Result<GrayImage, CliError> {
 
 impl GrayImage {
     /// A core view of the pixels.
-    pub fn frame(&self) -> homing_core::Frame<'_> {
-        homing_core::Frame::packed(&self.data, self.width, self.height)
+    pub fn frame(&self) -> homing_core::FrameRef<'_> {
+        homing_core::FrameRef::packed(&self.data, self.width, self.height)
             .expect("gray() only returns non-empty images with matching buffers")
     }
 }

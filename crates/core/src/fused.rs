@@ -8,7 +8,7 @@
 
 use crate::frame::same_size;
 use crate::median::{check_kernel, MAX_KERNEL};
-use crate::{Error, Frame, FrameMut};
+use crate::{Error, FrameMut, FrameRef};
 
 /// `u32` scratch [`majority`] needs for frames up to `width` pixels wide.
 pub const fn scratch_len(width: usize) -> usize {
@@ -20,7 +20,7 @@ pub const fn scratch_len(width: usize) -> usize {
 /// Border replicate, as [`crate::median()`]. Cost per pixel: about 6 integer ops
 /// whatever `k`. `sums` must hold [`scratch_len`]`(width)` values.
 pub fn majority(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     k: usize,
     bright: u8,

@@ -39,13 +39,13 @@ pub mod negate;
 pub mod scan;
 pub mod steer;
 
-pub use detect::{Config, Detector};
+pub use detect::{Config, Detector, MinCount};
 pub use error::Error;
-pub use frame::{Frame, FrameMut};
+pub use frame::{Frame, FrameMut, FrameRef};
 pub use fused::majority;
 pub use gray::{to_gray, PackedFrame, PixelFormat};
-pub use mask::{Mask, Rect, Span};
+pub use mask::{Mask, MaskRef, Rect, Span};
 pub use median::median;
 pub use negate::{negate, negate_in_place, threshold};
-pub use scan::{scan, Detection, Mode, Target};
+pub use scan::{scan, Detection, Mode, Scan, Target, TargetRef};
 pub use steer::{Command, Steer};

@@ -1,6 +1,6 @@
 //! Object masks: a plain box, or an arbitrary binary shape stored as row spans.
 
-use crate::{Error, Frame};
+use crate::{Error, FrameRef};
 
 /// An axis-aligned rectangle in pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -26,46 +26,49 @@ pub struct Span {
     pub x1: usize,
 }
 
-/// An arbitrary binary mask: its size, its set pixels as spans and their bounding box.
+/// An arbitrary binary mask: its size, its set pixels as spans in the storage
+/// `S` (borrowed `&[Span]`, or owned), and their bounding box.
 #[derive(Debug, Clone, Copy)]
-pub struct Mask<'s> {
+pub struct Mask<S> {
     width: usize,
     height: usize,
-    spans: &'s [Span],
+    spans: S,
+    len: usize,
     bbox: Rect,
     area: u32,
 }
 
+/// A mask whose spans are borrowed.
+pub type MaskRef<'s> = Mask<&'s [Span]>;
+
 /// Mask pixels at or above this value are part of the object.
 pub const MASK_ON: u8 = 128;
 
-impl<'s> Mask<'s> {
-    /// Spans needed to store the mask drawn in `frame` (one per run of set pixels).
-    pub fn spans_needed(frame: &Frame<'_>) -> usize {
-        (0..frame.height())
-            .map(|y| runs(frame.row(y)).count())
-            .sum()
-    }
+/// Spans needed to store the mask drawn in `frame` (one per run of set pixels).
+pub fn spans_needed(frame: &FrameRef<'_>) -> usize {
+    (0..frame.height())
+        .map(|y| runs(frame.row(y)).count())
+        .sum()
+}
 
+impl<S: AsRef<[Span]> + AsMut<[Span]>> Mask<S> {
     /// Builds a mask from `frame` (pixels ≥ [`MASK_ON`] are set) into `storage`.
     ///
     /// Fails with [`Error::EmptyWindow`] when no pixel is set and with
     /// [`Error::ScratchTooSmall`] when `storage` has fewer than
-    /// [`Mask::spans_needed`] entries. Cost: one pass over the mask.
-    pub fn from_frame(frame: &Frame<'_>, storage: &'s mut [Span]) -> Result<Self, Error> {
-        let needed = Self::spans_needed(frame);
+    /// [`spans_needed`] entries. Cost: one pass over the mask.
+    pub fn from_frame(frame: &FrameRef<'_>, mut storage: S) -> Result<Self, Error> {
+        let needed = spans_needed(frame);
         if needed == 0 {
             return Err(Error::EmptyWindow);
         }
-        if storage.len() < needed {
-            return Err(Error::ScratchTooSmall {
-                needed,
-                got: storage.len(),
-            });
+        let got = storage.as_ref().len();
+        if got < needed {
+            return Err(Error::ScratchTooSmall { needed, got });
         }
         let (mut x_min, mut y_min, mut x_max, mut y_max) = (usize::MAX, usize::MAX, 0, 0);
         let mut area = 0u32;
-        let mut spans = storage.iter_mut();
+        let mut spans = storage.as_mut().iter_mut();
         for y in 0..frame.height() {
             for (x0, x1) in runs(frame.row(y)) {
                 if let Some(s) = spans.next() {
@@ -81,7 +84,8 @@ impl<'s> Mask<'s> {
         Ok(Mask {
             width: frame.width(),
             height: frame.height(),
-            spans: &storage[..needed],
+            spans: storage,
+            len: needed,
             bbox: Rect {
                 x: x_min,
                 y: y_min,
@@ -91,7 +95,9 @@ impl<'s> Mask<'s> {
             area,
         })
     }
+}
 
+impl<S: AsRef<[Span]>> Mask<S> {
     /// Width of the mask image in pixels (the scan window width).
     pub fn width(&self) -> usize {
         self.width
@@ -103,8 +109,20 @@ impl<'s> Mask<'s> {
     }
 
     /// The runs of set pixels, in raster order.
-    pub fn spans(&self) -> &'s [Span] {
-        self.spans
+    pub fn spans(&self) -> &[Span] {
+        &self.spans.as_ref()[..self.len]
+    }
+
+    /// A view of the same mask with borrowed spans.
+    pub fn view(&self) -> MaskRef<'_> {
+        Mask {
+            width: self.width,
+            height: self.height,
+            spans: self.spans(),
+            len: self.len,
+            bbox: self.bbox,
+            area: self.area,
+        }
     }
 
     /// Bounding box of the set pixels, relative to the mask's top-left corner.

@@ -1,7 +1,7 @@
 //! Negation (`255 - x`) and thresholding of 8-bit frames.
 
 use crate::frame::same_size;
-use crate::{Error, Frame, FrameMut};
+use crate::{Error, FrameMut, FrameRef};
 
 /// Replaces every pixel by `255 - x`, in place; one op per pixel, no border.
 pub fn negate_in_place(frame: &mut FrameMut<'_>) {
@@ -13,7 +13,7 @@ pub fn negate_in_place(frame: &mut FrameMut<'_>) {
 }
 
 /// Writes `255 - x` of `src` into `dst` (same size); one op per pixel, no border.
-pub fn negate(src: &Frame<'_>, dst: &mut FrameMut<'_>) -> Result<(), Error> {
+pub fn negate(src: &FrameRef<'_>, dst: &mut FrameMut<'_>) -> Result<(), Error> {
     same_size(src, dst)?;
     for y in 0..src.height() {
         for (d, s) in dst.row_mut(y).iter_mut().zip(src.row(y)) {
@@ -24,7 +24,7 @@ pub fn negate(src: &Frame<'_>, dst: &mut FrameMut<'_>) -> Result<(), Error> {
 }
 
 /// Writes 1 where `src >= bright` and 0 elsewhere into `dst`; one op per pixel.
-pub fn threshold(src: &Frame<'_>, dst: &mut FrameMut<'_>, bright: u8) -> Result<(), Error> {
+pub fn threshold(src: &FrameRef<'_>, dst: &mut FrameMut<'_>, bright: u8) -> Result<(), Error> {
     same_size(src, dst)?;
     for y in 0..src.height() {
         for (d, s) in dst.row_mut(y).iter_mut().zip(src.row(y)) {

@@ -7,8 +7,8 @@
 //! mask's bounding box as an upper bound and counts its row spans only where
 //! that bound could still win.
 
-use crate::mask::{Mask, Rect};
-use crate::{Error, Frame};
+use crate::mask::{Mask, Rect, Span};
+use crate::{Error, FrameRef};
 
 /// Which window position the scan reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -20,9 +20,9 @@ pub enum Mode {
     Best,
 }
 
-/// What the scan looks for.
+/// What the scan looks for; a mask's spans live in `S`.
 #[derive(Debug, Clone, Copy)]
-pub enum Target<'m> {
+pub enum Target<S> {
     /// A solid `width`×`height` box.
     Box {
         /// Window width in pixels.
@@ -31,16 +31,55 @@ pub enum Target<'m> {
         height: usize,
     },
     /// An arbitrary binary mask; the window is the mask image.
-    Mask(&'m Mask<'m>),
+    Mask(Mask<S>),
 }
 
-impl Target<'_> {
+/// A target whose mask spans are borrowed.
+pub type TargetRef<'m> = Target<&'m [Span]>;
+
+impl<S: AsRef<[Span]>> Target<S> {
     /// Window width × height in pixels.
     pub fn size(&self) -> (usize, usize) {
         match self {
             Target::Box { width, height } => (*width, *height),
             Target::Mask(m) => (m.width(), m.height()),
         }
+    }
+
+    /// Pixels of the window that count: the box's area or the mask's set pixels.
+    pub fn area(&self) -> u32 {
+        match self {
+            Target::Box { width, height } => {
+                (*width as u64 * *height as u64).min(u32::MAX as u64) as u32
+            }
+            Target::Mask(m) => m.area(),
+        }
+    }
+
+    /// A view of the same target with borrowed spans.
+    pub fn view(&self) -> TargetRef<'_> {
+        match self {
+            Target::Box { width, height } => Target::Box {
+                width: *width,
+                height: *height,
+            },
+            Target::Mask(m) => Target::Mask(m.view()),
+        }
+    }
+
+    /// Fails unless the target has pixels and fits a `width`×`height` frame.
+    pub fn check_fits(&self, width: usize, height: usize) -> Result<(), Error> {
+        let (ww, wh) = self.size();
+        if ww == 0 || wh == 0 {
+            return Err(Error::EmptyWindow);
+        }
+        if ww > width || wh > height {
+            return Err(Error::WindowTooLarge {
+                window: (ww, wh),
+                frame: (width, height),
+            });
+        }
+        Ok(())
     }
 
     /// The part of the window that can hold counted pixels.
@@ -72,35 +111,43 @@ pub struct Detection {
     pub bbox: Rect,
 }
 
+/// What [`scan()`] looks for and how it decides.
+#[derive(Debug, Clone, Copy)]
+pub struct Scan<'t> {
+    /// A pixel at or above this value counts as object.
+    pub bright: u8,
+    /// The object window.
+    pub target: TargetRef<'t>,
+    /// A position is reported only when its count exceeds this.
+    pub min_count: u32,
+    /// Which position is reported.
+    pub mode: Mode,
+}
+
 /// `u32` scratch [`scan`] needs for frames up to `width` pixels wide.
 pub const fn scratch_len(width: usize) -> usize {
     2 * width + 1
 }
 
-/// Scans `frame` for `target`; `Ok(None)` when no position beats `min_count`.
+/// Scans `frame` for `params.target`; `Ok(None)` when no position beats `params.min_count`.
 ///
 /// Cost per position: about 4 ops for a box (plus 2 per pixel per row for the
 /// column counts); for a mask, the same bound plus one op per mask pixel where
 /// the bound passes. `sums` must hold [`scratch_len`]`(width)` values.
 pub fn scan(
-    frame: &Frame<'_>,
-    bright: u8,
-    target: &Target<'_>,
-    min_count: u32,
-    mode: Mode,
+    frame: &FrameRef<'_>,
+    params: &Scan<'_>,
     sums: &mut [u32],
 ) -> Result<Option<Detection>, Error> {
+    let Scan {
+        bright,
+        ref target,
+        min_count,
+        mode,
+    } = *params;
     let (fw, fh) = (frame.width(), frame.height());
+    target.check_fits(fw, fh)?;
     let (ww, wh) = target.size();
-    if ww == 0 || wh == 0 {
-        return Err(Error::EmptyWindow);
-    }
-    if ww > fw || wh > fh {
-        return Err(Error::WindowTooLarge {
-            window: (ww, wh),
-            frame: (fw, fh),
-        });
-    }
     let needed = scratch_len(fw);
     if sums.len() < needed {
         return Err(Error::ScratchTooSmall {
@@ -164,7 +211,7 @@ pub fn scan(
 }
 
 /// Bright pixels under `mask` placed with its top-left corner at (`x`, `y`).
-fn count_mask(frame: &Frame<'_>, bright: u8, mask: &Mask<'_>, x: usize, y: usize) -> u32 {
+fn count_mask(frame: &FrameRef<'_>, bright: u8, mask: &Mask<&[Span]>, x: usize, y: usize) -> u32 {
     mask.spans()
         .iter()
         .map(|s| {
@@ -176,9 +223,9 @@ fn count_mask(frame: &Frame<'_>, bright: u8, mask: &Mask<'_>, x: usize, y: usize
 
 /// Centroid and bounding box of the counted pixels of the window at (`x`, `y`).
 fn describe(
-    frame: &Frame<'_>,
+    frame: &FrameRef<'_>,
     bright: u8,
-    target: &Target<'_>,
+    target: &TargetRef<'_>,
     x: usize,
     y: usize,
     count: u32,

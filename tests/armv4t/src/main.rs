@@ -74,12 +74,12 @@ fn check_median() -> (usize, usize) {
         at += 6 + 2 * n;
         cases += 1;
         let ok = (|| {
-            let frame = Frame::packed(src, w, h).ok()?;
+            let frame = FrameRef::packed(src, w, h).ok()?;
             let mut dst = FrameMut::packed(&mut out[..n], w, h).ok()?;
             median(&frame, &mut dst, k, &mut scratch).ok()?;
             negate_in_place(&mut dst);
             threshold(
-                &dst.as_frame(),
+                &dst.view(),
                 &mut FrameMut::packed(&mut bin[..n], w, h).ok()?,
                 100,
             )

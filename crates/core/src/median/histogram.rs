@@ -30,7 +30,7 @@
 #[cfg(not(target_arch = "x86_64"))]
 use core::ops::{AddAssign, SubAssign};
 
-use crate::{Frame, FrameMut};
+use crate::{FrameMut, FrameRef};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
@@ -95,7 +95,7 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
 /// at k = 63, or 85, 97 and 114 in the AVX2 build (counted with `qemu-x86_64`).
 #[inline(always)]
 pub(super) fn median<W: Counts>(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     k: usize,
     scratch: &mut [u8],
@@ -118,7 +118,7 @@ pub(super) fn median<W: Counts>(
 /// padded rows of `cols.len()` bytes.
 #[inline(always)]
 fn strip<W: Counts>(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     r: usize,
     x0: usize,

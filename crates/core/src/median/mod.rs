@@ -29,7 +29,7 @@ mod network7;
 mod network9;
 
 use crate::frame::same_size;
-use crate::{Error, Frame, FrameMut};
+use crate::{Error, FrameMut, FrameRef};
 
 /// Whether k = 9 runs its network, which needs vector min/max to beat the
 /// histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M) the
@@ -70,7 +70,7 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 /// and 114 with AVX2).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     k: usize,
     scratch: &mut [u8],
@@ -121,7 +121,7 @@ pub fn instruction_set() -> &'static str {
 /// it runs on 32 pixels per instruction instead of SSE2's 16.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn median_avx2(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
+fn median_avx2(src: &FrameRef<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
     run::<32, histogram::WideAvx2>(src, dst, k, scratch);
 }
 
@@ -129,7 +129,7 @@ fn median_avx2(src: &Frame<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut 
 /// `W` the histogram's window counts above k = 15.
 #[inline(always)]
 fn run<const L: usize, W: histogram::Counts>(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     k: usize,
     scratch: &mut [u8],

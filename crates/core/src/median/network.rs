@@ -15,7 +15,7 @@
 //! of which is compiled for AVX2: that is how the same loops vectorise twice
 //! as wide where the CPU allows it.
 
-use crate::{Frame, FrameMut};
+use crate::{FrameMut, FrameRef};
 
 /// Bytes of scratch for the median at `k` of a frame `width` pixels wide.
 pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
@@ -94,7 +94,11 @@ fn store_row<const L: usize>(
 /// 3×3 median on `L` pixels at a time; about 12 min/max ops per pixel plus 6
 /// for the column sort.
 #[inline(always)]
-pub(super) fn median3<const L: usize>(src: &Frame<'_>, dst: &mut FrameMut<'_>, scratch: &mut [u8]) {
+pub(super) fn median3<const L: usize>(
+    src: &FrameRef<'_>,
+    dst: &mut FrameMut<'_>,
+    scratch: &mut [u8],
+) {
     let w = src.width();
     let len = row_len(w, 3, L);
     let (lo, rest) = scratch.split_at_mut(len);
@@ -159,7 +163,7 @@ type RowsMut<'a, const N: usize> = [&'a mut [u8]; N];
 /// for both (see `scripts/median-networks.py`).
 #[inline(always)]
 pub(super) fn shared<const K: usize, const M: usize, const H: usize, N: Networks<K, M, H>>(
-    src: &Frame<'_>,
+    src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     scratch: &mut [u8],
 ) {
