@@ -11,7 +11,7 @@ use std::time::Duration;
 use homing_capture::camera::{CameraConfig, Device, Filled, StreamFormat};
 use homing_capture::synthetic::Scene;
 use homing_capture::{Camera, CaptureError, FrameSource};
-use homing_core::{Config, Detector, FrameMut, FrameRef, MinCount, Span, Steer, Target};
+use homing_core::{Config, Detector, FrameMut, FrameRef, MinCount, Sighting, Span, Steer, Target};
 
 /// The system allocator, counting every allocation.
 struct Counting;
@@ -98,7 +98,7 @@ fn the_detector_and_steering_allocate_nothing_per_frame() {
             let frame = FrameRef::packed(frame, W, H).unwrap();
             let detection = detector.detect(&frame).unwrap();
             found += detection.is_some() as usize;
-            std::hint::black_box(steer.command(detection.as_ref(), W));
+            std::hint::black_box(steer.command(detection.as_ref().map(Sighting::from), W));
             std::hint::black_box(i);
         }
     }

@@ -138,6 +138,85 @@ pub fn scan(
     best
 }
 
+/// One mask for [`search`]: its pixels (`width`×`height`, true = set) and the
+/// count a window must exceed.
+pub struct MaskBits {
+    /// Set pixels, row-major.
+    pub bits: Vec<bool>,
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// A count must exceed this.
+    pub min_count: u32,
+}
+
+/// Brute-force multi-mask search of `region` (x, y, w, h) of the binary image
+/// `binary` (1 = bright): every mask at every position in raster order, the
+/// masks in order at each position; the highest count over its mask's
+/// minimum wins, ties going to the first. Returns the mask index and the
+/// detection in frame coordinates.
+pub fn search(
+    binary: &Gray,
+    region: (usize, usize, usize, usize),
+    masks: &[MaskBits],
+) -> Option<(usize, Found)> {
+    let (rx, ry, rw, rh) = region;
+    let crop = Gray {
+        width: rw,
+        height: rh,
+        data: (0..rh)
+            .flat_map(|y| {
+                binary.data[(ry + y) * binary.width + rx..(ry + y) * binary.width + rx + rw]
+                    .to_vec()
+            })
+            .collect(),
+    };
+    let mut best: Option<(usize, Found)> = None;
+    for y in 0..rh {
+        for x in 0..rw {
+            for (m, mask) in masks.iter().enumerate() {
+                if x + mask.width > rw || y + mask.height > rh {
+                    continue;
+                }
+                let at = Gray {
+                    width: mask.width,
+                    height: mask.height,
+                    data: (0..mask.height)
+                        .flat_map(|my| {
+                            crop.data[(y + my) * rw + x..(y + my) * rw + x + mask.width].to_vec()
+                        })
+                        .collect(),
+                };
+                let Some(f) = scan(
+                    &at,
+                    1,
+                    &mask.bits,
+                    mask.width,
+                    mask.height,
+                    mask.min_count,
+                    true,
+                ) else {
+                    continue;
+                };
+                if best.as_ref().is_none_or(|(_, b)| f.count > b.count) {
+                    let (bx0, by0, bx1, by1) = f.bbox;
+                    let found = Found {
+                        x: rx + x,
+                        y: ry + y,
+                        count: f.count,
+                        centroid_x: f.centroid_x + (rx + x) as f64,
+                        centroid_y: f.centroid_y + (ry + y) as f64,
+                        bbox: (bx0 + rx + x, by0 + ry + y, bx1 + rx + x, by1 + ry + y),
+                    };
+                    best = Some((m, found));
+                }
+            }
+        }
+    }
+    best
+}
+
 /// The deterministic generator the test images are made with.
 pub use homing_capture::synthetic::Rng;
 

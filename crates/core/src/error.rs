@@ -53,6 +53,15 @@ pub enum Error {
     },
     /// The object window has a zero side, or the mask has no set pixel.
     EmptyWindow,
+    /// A tracker setting is out of range (its name).
+    BadTracking(&'static str),
+    /// A filter schedule band is invalid: its index and what is wrong.
+    BadSchedule {
+        /// Band index, from 0.
+        band: usize,
+        /// What is wrong.
+        why: &'static str,
+    },
     /// The steering widths (‰ of the frame width) are out of order or range.
     BadSteering {
         /// Straight-ahead half-width, ‰.
@@ -106,6 +115,12 @@ impl fmt::Display for Error {
                 window.0, window.1, frame.0, frame.1
             ),
             Error::EmptyWindow => write!(f, "object window is empty: it needs at least one pixel"),
+            Error::BadTracking(field) => write!(
+                f,
+                "tracker setting {field} is out of range: confirm and full_frame_after 1 to 255, \
+                 lost_ms at least 1, alpha in (0, 1], beta in [0, 2), margin 0 to 4"
+            ),
+            Error::BadSchedule { band, why } => write!(f, "filter schedule band {band}: {why}"),
             Error::BadSteering {
                 dead_band,
                 spin_band,

@@ -18,7 +18,11 @@
 //! | [`mask`] | object masks: boxes and span-encoded shapes |
 //! | [`scan`](mod@scan) | the correlation scan, centroid and bounding box |
 //! | [`detect`] | the per-frame detector over borrowed storage |
-//! | [`steer`] | from a detection to a drive [`Command`] |
+//! | [`search`](mod@search) | the best of several masks (angles) in a region, exactly, with block bounds |
+//! | [`levels`] | the bright threshold from the frame's own levels |
+//! | [`track`] | α-β tracking with confirm/lost hysteresis |
+//! | [`schedule`] | the adaptive filter: median, window and threshold by apparent size |
+//! | [`steer`] | from the tracked object to a drive [`Command`] |
 //!
 //! No `unsafe` except on x86-64: the median's window counts in SSE2 registers
 //! (`median/histogram/sse2.rs`; SSE2 is in the x86-64 baseline) and the call
@@ -33,19 +37,26 @@ mod error;
 pub mod frame;
 pub mod fused;
 pub mod gray;
+pub mod levels;
 pub mod mask;
 pub mod median;
 pub mod negate;
 pub mod scan;
+pub mod schedule;
+pub mod search;
 pub mod steer;
+pub mod track;
 
 pub use detect::{Config, Detector, MinCount};
 pub use error::Error;
 pub use frame::{Frame, FrameMut, FrameRef};
-pub use fused::majority;
+pub use fused::{majority, majority_region};
 pub use gray::{to_gray, PackedFrame, PixelFormat};
 pub use mask::{Mask, MaskRef, Rect, Span};
 pub use median::median;
 pub use negate::{negate, negate_in_place, threshold};
 pub use scan::{scan, Detection, Mode, Scan, Target, TargetRef};
-pub use steer::{Command, Steer};
+pub use schedule::{Band, Schedule};
+pub use search::{Found, SearchParams, Searcher};
+pub use steer::{Command, Decision, Pilot, Search, Sighting, Steer};
+pub use track::{Estimate, Measurement, Status, TrackConfig, Tracker};

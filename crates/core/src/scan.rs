@@ -230,36 +230,53 @@ fn describe(
     y: usize,
     count: u32,
 ) -> Detection {
-    let (ww, wh) = target.size();
-    let mut m = Moments::default();
+    let (width, height) = target.size();
+    let window = Rect {
+        x,
+        y,
+        width,
+        height,
+    };
     match target {
         Target::Box { .. } => {
-            for dy in 0..wh {
-                m.add_run(frame.row(y + dy), bright, x, x + ww, y + dy);
-            }
+            let rows = (0..height).map(|dy| Span {
+                y: dy,
+                x0: 0,
+                x1: width,
+            });
+            describe_runs(frame, bright, window, count, rows)
         }
         Target::Mask(mask) => {
-            for s in mask.spans() {
-                m.add_run(frame.row(y + s.y), bright, x + s.x0, x + s.x1, y + s.y);
-            }
+            describe_runs(frame, bright, window, count, mask.spans().iter().copied())
         }
+    }
+}
+
+/// The detection of `count` pixels `>= bright` under `runs` (spans relative
+/// to `window`'s corner): the window, their centroid and bounding box.
+pub(crate) fn describe_runs(
+    frame: &FrameRef<'_>,
+    bright: u8,
+    window: Rect,
+    count: u32,
+    runs: impl Iterator<Item = Span>,
+) -> Detection {
+    let (x, y) = (window.x, window.y);
+    let mut m = Moments::default();
+    for s in runs {
+        m.add_run(frame.row(y + s.y), bright, x + s.x0, x + s.x1, y + s.y);
     }
     let n = m.n.max(1) as f64;
     Detection {
-        window: Rect {
-            x,
-            y,
-            width: ww,
-            height: wh,
-        },
+        window,
         count,
         centroid_x: (m.sx as f64 / n) as f32,
         centroid_y: (m.sy as f64 / n) as f32,
         bbox: Rect {
-            x: m.x_min,
-            y: m.y_min,
-            width: m.x_max + 1 - m.x_min,
-            height: m.y_max + 1 - m.y_min,
+            x: m.x_min.min(m.x_max),
+            y: m.y_min.min(m.y_max),
+            width: (m.x_max + 1).saturating_sub(m.x_min),
+            height: (m.y_max + 1).saturating_sub(m.y_min),
         },
     }
 }

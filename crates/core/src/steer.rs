@@ -1,6 +1,9 @@
-//! Steering: from the frame's detection to one drive [`Command`].
+//! Steering: from where the object is to one drive [`Command`].
 //!
-//! The object's horizontal offset from the frame centre picks the command:
+//! [`Steer`] maps a [`Sighting`] (the tracked centroid column and apparent
+//! width) to a command; [`Pilot`] adds what to do while there is no
+//! confirmed track (stop, or spin to search) and says when the robot has
+//! arrived. The object's horizontal offset from the frame centre picks the command:
 //! inside the dead band the robot drives straight at it, inside the spin band
 //! it turns (one wheel stops), beyond that it spins on the spot. When the
 //! object's bounding box is as wide as the arrival width, the robot is close
@@ -8,6 +11,7 @@
 //! leaves the robot driving blind. Widths are in thousandths (‰) of the frame
 //! width, so one setting fits every camera resolution.
 
+use crate::track::{Status, Tracker};
 use crate::{Detection, Error};
 
 /// What the motors should do next.
@@ -62,6 +66,25 @@ impl core::fmt::Display for Command {
     }
 }
 
+/// Where the object is, as steering needs it: its centroid column and its
+/// apparent width, both in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sighting {
+    /// Centroid column (pixel centres at integers).
+    pub x: f32,
+    /// Apparent width (the bright pixels' bounding box), pixels.
+    pub width: f32,
+}
+
+impl From<&Detection> for Sighting {
+    fn from(d: &Detection) -> Self {
+        Sighting {
+            x: d.centroid_x,
+            width: d.bbox.width as f32,
+        }
+    }
+}
+
 /// The steering rule's three widths, in ‰ of the frame width.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Steer {
@@ -100,18 +123,29 @@ impl Steer {
         })
     }
 
-    /// The command for `detection` in a frame `frame_width` pixels wide; O(1).
-    pub fn command(&self, detection: Option<&Detection>, frame_width: usize) -> Command {
-        let Some(d) = detection else {
+    /// Whether an object `width` pixels wide in a frame `frame_width` wide is
+    /// close enough (at least the arrival width).
+    pub fn arrived(&self, width: f32, frame_width: usize) -> bool {
+        width as f64 * 1000.0 >= self.arrive_width as f64 * frame_width as f64
+    }
+
+    /// The arrival width in ‰ of the frame width.
+    pub fn arrive_width(&self) -> u16 {
+        self.arrive_width
+    }
+
+    /// The command for `sighting` in a frame `frame_width` pixels wide; O(1).
+    pub fn command(&self, sighting: Option<Sighting>, frame_width: usize) -> Command {
+        let Some(s) = sighting else {
             return Command::Stop;
         };
         // Compared in f64, where these products are exact: twice the centroid's
         // distance from the frame centre, in pixels × 1000, against band ‰ × 2 × width.
         let width = frame_width as f64;
-        if d.bbox.width as f64 * 1000.0 >= self.arrive_width as f64 * width {
+        if !s.width.is_finite() || self.arrived(s.width, frame_width) {
             return Command::Stop;
         }
-        let offset = (2.0 * d.centroid_x as f64 - (width - 1.0)) * 1000.0;
+        let offset = (2.0 * s.x as f64 - (width - 1.0)) * 1000.0;
         if !offset.is_finite() {
             return Command::Stop;
         }
@@ -127,6 +161,82 @@ impl Steer {
             left
         } else {
             right
+        }
+    }
+}
+
+/// What the robot does while no track is confirmed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Search {
+    /// Stand still and wait for the object to come into view.
+    Stop,
+    /// Spin on the spot (towards the side the object was last seen on) for
+    /// at most the search time, then stop.
+    #[default]
+    Spin,
+}
+
+/// The pilot's decision for one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Decision {
+    /// What the motors do.
+    pub command: Command,
+    /// The object is as wide as the arrival width: the robot has arrived.
+    pub reached: bool,
+}
+
+/// From the tracker's state to a [`Decision`]: steer on the confirmed (or
+/// coasting) track, stop while a new track is being confirmed, search while
+/// there is none, stop on arrival.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pilot {
+    /// The steering rule.
+    pub steer: Steer,
+    /// What to do without a track.
+    pub search: Search,
+    /// Longest spin without seeing the object, ms.
+    pub search_ms: u32,
+}
+
+impl Pilot {
+    /// The decision at time `t_ms` for a frame `frame_width` pixels wide; O(1).
+    pub fn decide(&self, tracker: &Tracker, t_ms: u64, frame_width: usize) -> Decision {
+        let drive = |command| Decision {
+            command,
+            reached: false,
+        };
+        match tracker.status() {
+            Status::Confirmed | Status::Coasting => {
+                let Some(e) = tracker.predict(t_ms) else {
+                    return drive(Command::Stop);
+                };
+                if self.steer.arrived(e.width, frame_width) {
+                    return Decision {
+                        command: Command::Stop,
+                        reached: true,
+                    };
+                }
+                let sighting = Sighting {
+                    x: e.x,
+                    width: e.width,
+                };
+                drive(self.steer.command(Some(sighting), frame_width))
+            }
+            Status::Tentative => drive(Command::Stop),
+            Status::Searching | Status::Lost => {
+                let searching = t_ms.saturating_sub(tracker.lost_at_ms()) < self.search_ms as u64;
+                if self.search == Search::Stop || !searching {
+                    return drive(Command::Stop);
+                }
+                let left = tracker
+                    .last_seen_x()
+                    .is_none_or(|x| (x as f64) < (frame_width as f64 - 1.0) / 2.0);
+                drive(if left {
+                    Command::SpinLeft
+                } else {
+                    Command::SpinRight
+                })
+            }
         }
     }
 }

@@ -1,12 +1,11 @@
 //! Every core routine against its naive reference, exactly, on random frames
 //! (1..=48 a side, strided rows, all kinds of content, windows beyond the frame).
 
-mod common;
-
-use common::{images, wide_images};
+use crate::common::{self, images, wide_images};
 use homing_core::{
-    fused, majority, mask, median, negate, negate_in_place, scan, threshold, to_gray, Error,
-    FrameMut, FrameRef, Mask, Mode, PackedFrame, PixelFormat, Rect, Scan, Span, Steer, Target,
+    fused, majority, majority_region, mask, median, negate, negate_in_place, scan, threshold,
+    to_gray, Error, FrameMut, FrameRef, Mask, MinCount, Mode, PackedFrame, PixelFormat, Rect, Scan,
+    SearchParams, Searcher, Sighting, Span, Steer, Target,
 };
 use proptest::prelude::*;
 use reference::Gray;
@@ -174,7 +173,80 @@ proptest! {
         };
         let found = (!lost).then_some(detection);
         let want = reference::steer((!lost).then_some((cx_64ths, bbox_width)), width, dead, spin, arrive);
-        prop_assert_eq!(steer.command(found.as_ref(), width), want);
+        prop_assert_eq!(steer.command(found.as_ref().map(Sighting::from), width), want);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn majority_region_equals_the_full_frame_cropped(
+        (img, pad) in images(40),
+        bright in any::<u8>(),
+        k in (0usize..=12).prop_map(|i| 2 * i + 1),
+        f in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..=1.0, 0.0f64..=1.0),
+    ) {
+        let region = region_of(img.width, img.height, f);
+        let stride = img.width + pad;
+        let src = img.strided(stride, 0x5A);
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
+        let mut out = vec![0xEEu8; region.width * region.height];
+        let mut dst = FrameMut::packed(&mut out, region.width, region.height).unwrap();
+        let mut sums = vec![0u32; fused::scratch_len(region.width)];
+        majority_region(&frame, region, &mut dst, k, bright, &mut sums).unwrap();
+        let full = reference::threshold(&reference::negate(&reference::median(&img, k)), bright);
+        let want: Vec<u8> = (0..region.height)
+            .flat_map(|y| {
+                let start = (region.y + y) * img.width + region.x;
+                full.data[start..start + region.width].to_vec()
+            })
+            .collect();
+        prop_assert_eq!(out, want, "region {:?} k={}", region, k);
+    }
+
+    #[test]
+    fn search_equals_reference(
+        (img, pad) in images(40),
+        masks in proptest::collection::vec(images(9).prop_map(|(m, _)| m), 1..=4),
+        bright in any::<u8>(),
+        k in (0usize..=3).prop_map(|i| 2 * i + 1),
+        fill in 0u16..=1000,
+        f in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..=1.0, 0.0f64..=1.0),
+    ) {
+        let region = region_of(img.width, img.height, f);
+        check_search(&img, pad, &masks, region, k, bright, fill)?;
+    }
+}
+
+proptest! {
+    // Frames wider than a superblock of positions (32) plus the mask, so the
+    // block bounds and their pruning are crossed; costly for the reference.
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    #[test]
+    fn search_equals_reference_across_superblocks(
+        seed in any::<u64>(),
+        (w, h) in (40usize..=110, 40usize..=80),
+        masks in proptest::collection::vec(images(12).prop_map(|(m, _)| m), 1..=3),
+        k in (0usize..=2).prop_map(|i| 2 * i + 1),
+        fill in 0u16..=600,
+    ) {
+        // Blobs on a bright background, so that pruning has something to skip.
+        let mut img = common::make(w, h, common::Kind::SaltPepper, seed);
+        let mut rng = reference::Rng::new(seed ^ 0x9E37);
+        for _ in 0..3 {
+            let (cx, cy, r) = (rng.below(w as u64) as isize, rng.below(h as u64) as isize, 2 + rng.below(8) as isize);
+            for y in 0..h as isize {
+                for x in 0..w as isize {
+                    if (x - cx).pow(2) + (y - cy).pow(2) <= r * r {
+                        img.data[y as usize * w + x as usize] = 10;
+                    }
+                }
+            }
+        }
+        let all = Rect { x: 0, y: 0, width: w, height: h };
+        check_search(&img, 3, &masks, all, k, 160, fill)?;
     }
 }
 
@@ -192,6 +264,85 @@ proptest! {
             prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
         }
     }
+}
+
+/// A random region of a `w`×`h` frame from four fractions.
+fn region_of(w: usize, h: usize, f: (f64, f64, f64, f64)) -> Rect {
+    let x = ((f.0 * w as f64) as usize).min(w - 1);
+    let y = ((f.1 * h as f64) as usize).min(h - 1);
+    let width = (((f.2 * (w - x) as f64).ceil() as usize).max(1)).min(w - x);
+    let height = (((f.3 * (h - y) as f64).ceil() as usize).max(1)).min(h - y);
+    Rect {
+        x,
+        y,
+        width,
+        height,
+    }
+}
+
+/// The search against the brute-force reference on `img` with `masks` (as gray images).
+fn check_search(
+    img: &Gray,
+    pad: usize,
+    masks: &[Gray],
+    region: Rect,
+    k: usize,
+    bright: u8,
+    fill: u16,
+) -> Result<(), TestCaseError> {
+    let stride = img.width + pad;
+    let src = img.strided(stride, 0x5A);
+    let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
+    let built: Vec<Mask<Vec<Span>>> = masks
+        .iter()
+        .filter_map(|m| {
+            let f = FrameRef::packed(&m.data, m.width, m.height).unwrap();
+            Mask::from_frame(&f, vec![Span::default(); mask::spans_needed(&f)]).ok()
+        })
+        .collect();
+    let (w, h) = (img.width, img.height);
+    let mut searcher = Searcher::new(
+        vec![0u8; Searcher::binary_len(w, h)],
+        vec![0u32; Searcher::integral_len(w, h)],
+        vec![0u32; Searcher::sums_len(w)],
+        (w, h),
+    )
+    .unwrap();
+    let params = SearchParams {
+        region,
+        median: k,
+        bright,
+        min_count: MinCount::Fraction(fill),
+    };
+    let got = searcher.search(&frame, &params, &built).unwrap();
+    let binary = reference::threshold(&reference::negate(&reference::median(img, k)), bright);
+    let bits: Vec<reference::MaskBits> = built
+        .iter()
+        .zip(masks.iter().filter(|m| mask_bits(m).contains(&true)))
+        .map(|(b, m)| reference::MaskBits {
+            bits: mask_bits(m),
+            width: m.width,
+            height: m.height,
+            min_count: MinCount::Fraction(fill).resolve(b.area()),
+        })
+        .collect();
+    let want = reference::search(
+        &binary,
+        (region.x, region.y, region.width, region.height),
+        &bits,
+    );
+    match (got, want) {
+        (None, None) => {}
+        (Some(g), Some((m, w))) => {
+            prop_assert_eq!(g.mask, m);
+            check_detection(Some(g.detection), Some(w), bits[m].width, bits[m].height)?;
+        }
+        (g, w) => prop_assert!(false, "core found {:?}, reference found {:?}", g, w),
+    }
+    // The binary image it keeps is the region's.
+    let kept = searcher.binary();
+    prop_assert_eq!((kept.width(), kept.height()), (region.width, region.height));
+    Ok(())
 }
 
 fn check_detection(
@@ -257,7 +408,7 @@ fn steer_band_edges_equal_reference() {
                     };
                     let want =
                         reference::steer(Some((cx_64ths, bbox_width)), width, dead, spin, arrive);
-                    assert_eq!(steer.command(Some(&d), width), want, "width {width}, bands {dead}/{spin}/{arrive}, cx {cx_64ths}/64, bbox {bbox_width}");
+                    assert_eq!(steer.command(Some(Sighting::from(&d)), width), want, "width {width}, bands {dead}/{spin}/{arrive}, cx {cx_64ths}/64, bbox {bbox_width}");
                 }
             }
         }
