@@ -4,6 +4,20 @@ use std::fmt;
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// What a loop should do about a [`CaptureError`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// This frame is lost; call `next_frame` again.
+    Skip,
+    /// The source is unavailable for now; call again, it waits with backoff.
+    Retry,
+    /// A finite source has no more frames.
+    End,
+    /// Cannot go on: fix the input or config.
+    Fatal,
+}
+
 /// A frame source error. `Timeout` and `Corrupt` concern one frame: the source
 /// goes on. `Disconnected` means the camera is gone until it reopens.
 #[derive(Debug)]
@@ -68,6 +82,16 @@ pub enum CaptureError {
 }
 
 impl CaptureError {
+    /// What a loop should do about this error.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            CaptureError::Corrupt { .. } => ErrorKind::Skip,
+            CaptureError::Timeout { .. } | CaptureError::Disconnected { .. } => ErrorKind::Retry,
+            CaptureError::End => ErrorKind::End,
+            _ => ErrorKind::Fatal,
+        }
+    }
+
     /// The error for an I/O failure on `path`, by its kind.
     pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         let path = path.into();

@@ -25,7 +25,7 @@ pub mod video;
 use std::time::Duration;
 
 pub use camera::{Camera, CameraConfig};
-pub use error::CaptureError;
+pub use error::{CaptureError, ErrorKind};
 pub use files::Files;
 pub use video::Video;
 
