@@ -209,11 +209,17 @@ proptest! {
     fn search_equals_reference(
         (img, pad) in images(40),
         masks in proptest::collection::vec(images(9).prop_map(|(m, _)| m), 1..=4),
+        twin in any::<bool>(),
         bright in any::<u8>(),
         k in (0usize..=3).prop_map(|i| 2 * i + 1),
         fill in 0u16..=1000,
         f in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..=1.0, 0.0f64..=1.0),
     ) {
+        // A copy of the first mask last ties with it everywhere: the first must win.
+        let mut masks = masks;
+        if twin {
+            masks.push(masks[0].clone());
+        }
         let region = region_of(img.width, img.height, f);
         check_search(&img, pad, &masks, region, k, bright, fill)?;
     }

@@ -161,7 +161,8 @@ fn the_whole_frame_is_searched_without_a_track_or_after_two_misses() {
         t.update(i * 33, seen(300.0, 200.0, 40.0));
     }
     let roi = t.region(100, (40, 40), (640, 480));
-    assert_eq!((roi.width, roi.height), (80, 80));
+    // Half the window, half the object (margin 0.5) and 2 px, each side.
+    assert_eq!((roi.width, roi.height), (84, 84));
     t.update(100, None);
     assert_ne!(t.region(133, (40, 40), (640, 480)), whole);
     t.update(133, None);

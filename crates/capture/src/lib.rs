@@ -51,3 +51,10 @@ pub trait FrameSource {
     /// (growing `buf` if needed) and says what it wrote.
     fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError>;
 }
+
+/// A boxed source (as the CLI opens by name) is a source too.
+impl<S: FrameSource + ?Sized> FrameSource for Box<S> {
+    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+        (**self).next_frame(buf)
+    }
+}

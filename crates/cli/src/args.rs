@@ -26,6 +26,130 @@ pub enum Command {
     /// Motor commands: a bench test with the wheels off the ground.
     #[command(subcommand)]
     Motors(MotorsCommand),
+    /// The robot: capture, detect, track and steer until the object is reached.
+    Run(RunArgs),
+    /// The robot in a simulated world (the default scenario unless one is named).
+    Sim(SimArgs),
+    /// Store what a camera (or any source) sees as a replayable .mjpeg file.
+    Record(RecordArgs),
+    /// Robot config files.
+    #[command(subcommand)]
+    Config(ConfigCommand),
+}
+
+/// `homing config ...`.
+#[derive(Debug, Subcommand)]
+pub enum ConfigCommand {
+    /// Check a robot config file and print the values in effect.
+    Check(ConfigCheckArgs),
+}
+
+/// `homing config check FILE`.
+#[derive(Debug, Args)]
+pub struct ConfigCheckArgs {
+    /// The robot config file (TOML).
+    pub file: PathBuf,
+}
+
+/// The detection settings `run` and `sim` take over the config file's.
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// One median window side for every band (odd, 1 to 255).
+    #[arg(long)]
+    pub median: Option<usize>,
+    /// A fixed bright threshold (0-255) instead of the automatic one.
+    #[arg(long)]
+    pub bright: Option<u8>,
+    /// A box object window WIDTHxHEIGHT in pixels.
+    #[arg(long, conflicts_with = "mask")]
+    pub window: Option<String>,
+    /// An object mask image: pixels >= 128 are the object's shape.
+    #[arg(long)]
+    pub mask: Option<PathBuf>,
+    /// A fixed minimum count of bright pixels for every band.
+    #[arg(long)]
+    pub min_count: Option<u32>,
+    /// Angles to try, degrees, comma-separated (--angles=-30,0,30); --angles=0 turns tilt off.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub angles: Option<Vec<i32>>,
+}
+
+/// `homing run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Robot config file (TOML).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// A camera, a video (.avi, .mjpeg), an image file or a folder [default: [camera] device].
+    #[arg(long)]
+    pub source: Option<String>,
+    /// Print the motor commands instead of driving the GPIO lines.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Write one JSON record per frame to this file (- for stdout).
+    #[arg(long, value_name = "PATH")]
+    pub telemetry: Option<PathBuf>,
+    /// Stop after this many frames.
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Go on after reaching the object (motors stopped) until the frame limit.
+    #[arg(long)]
+    pub keep_running: bool,
+    /// No status line on stderr each second.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub tune: TuneArgs,
+}
+
+/// `homing sim`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// A built-in scenario, a scenario file, or all (every built-in one).
+    #[arg(long, default_value = "straight")]
+    pub scenario: String,
+    /// Robot config file (TOML); its [camera] and [motors] are the simulator's own.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Write one JSON record per frame to this file (- for stdout).
+    #[arg(long, value_name = "PATH")]
+    pub telemetry: Option<PathBuf>,
+    /// Frame limit [default: the scenario's budget].
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Go on after reaching the object (motors stopped) until the frame limit.
+    #[arg(long)]
+    pub keep_running: bool,
+    /// The noise seed [default: the scenario's].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write every annotated camera frame and the top-down map (PNG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
+    /// Print one JSON object per scenario.
+    #[arg(long)]
+    pub json: bool,
+    /// No status line on stderr each second.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub tune: TuneArgs,
+}
+
+/// `homing record`.
+#[derive(Debug, Args)]
+pub struct RecordArgs {
+    /// A camera (/dev/video0 or its card name), or any other source grab reads.
+    #[arg(long)]
+    pub source: String,
+    #[command(flatten)]
+    pub camera: SourceArgs,
+    /// The .mjpeg file to write (concatenated JPEGs, as `run --source` reads).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Frames to store.
+    #[arg(long, default_value_t = 300)]
+    pub frames: u64,
 }
 
 /// `homing motors ...`.
@@ -139,12 +263,9 @@ pub struct DevicesArgs {
     pub json: bool,
 }
 
-/// Where frames come from and what to ask a camera for.
+/// What to ask a camera for, and how to read files.
 #[derive(Debug, Args)]
 pub struct SourceArgs {
-    /// A camera (/dev/video0 or its card name), an image file, a folder of images,
-    /// or a Motion-JPEG video (.avi, .mjpeg).
-    pub source: String,
     /// Camera frame width to ask for.
     #[arg(long, default_value_t = 640)]
     pub width: u32,
@@ -168,8 +289,11 @@ pub struct SourceArgs {
 /// `homing grab`.
 #[derive(Debug, Args)]
 pub struct GrabArgs {
+    /// A camera (/dev/video0 or its card name), an image file, a folder of images,
+    /// or a Motion-JPEG video (.avi, .mjpeg).
+    pub source: String,
     #[command(flatten)]
-    pub source: SourceArgs,
+    pub camera: SourceArgs,
     /// Frames to read (files and videos also stop at their end).
     #[arg(long, default_value_t = 10)]
     pub frames: u64,

@@ -1,29 +1,46 @@
-//! The robot config file (TOML): one section per part of the robot.
+//! The robot config file on the command line: loading it with the flags
+//! that override it, and `homing config check`.
 
 use std::path::Path;
 
-use homing_drive::MotorsConfig;
-use serde::Deserialize;
+use homing_robot::config::{Overrides, RobotConfig};
+use homing_robot::ConfigError;
 
+use crate::args::{ConfigCheckArgs, TuneArgs};
 use crate::error::CliError;
 
-/// The whole config file.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Config {
-    /// `[motors]`: the drive backend and its wiring.
-    pub motors: MotorsConfig,
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        if e.unreadable {
+            CliError::Runtime(e.to_string())
+        } else {
+            CliError::Usage(e.to_string())
+        }
+    }
 }
 
-/// Reads and checks the config file at `path`; errors name the file and the line.
-pub fn load(path: &Path) -> Result<Config, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Runtime(format!("{}: cannot read config: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| {
-        CliError::Usage(format!(
-            "{}: bad config: {}",
-            path.display(),
-            e.to_string().trim_end()
-        ))
-    })
+/// The config at `path` (the defaults without one), with `tune`'s flags applied.
+pub fn load(path: Option<&Path>, tune: &TuneArgs) -> Result<RobotConfig, CliError> {
+    let mut config = match path {
+        Some(p) => RobotConfig::load(p)?,
+        None => RobotConfig::default(),
+    };
+    config.apply(&Overrides {
+        median: tune.median,
+        bright: tune.bright,
+        window: tune.window.clone(),
+        mask: tune.mask.clone(),
+        min_count: tune.min_count,
+        angles: tune.angles.clone(),
+    })?;
+    Ok(config)
+}
+
+/// `homing config check FILE`: the values in effect, as a config file.
+pub fn check(a: &ConfigCheckArgs) -> Result<(), CliError> {
+    let config = RobotConfig::load(&a.file)?;
+    let text = config.effective().map_err(CliError::from)?;
+    say!("# {}: valid. The values in effect:", a.file.display());
+    say!("{}", text.trim_end());
+    Ok(())
 }

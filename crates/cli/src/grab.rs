@@ -12,7 +12,8 @@ use crate::{load, source};
 /// Reads up to `a.frames` frames; per-frame trouble (timeouts, corrupt frames,
 /// a camera unplugged) is reported and reading goes on.
 pub fn run(a: &GrabArgs) -> Result<(), CliError> {
-    let mut source = source::open(&a.source)?;
+    let config = source::camera_config(&a.camera)?;
+    let mut source = source::open(&a.source, &config, a.camera.looping)?.source;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .map_err(|e| CliError::Runtime(format!("{}: cannot create: {e}", dir.display())))?;
@@ -72,10 +73,7 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
         }
     }
     if got == 0 {
-        return Err(CliError::Runtime(format!(
-            "{}: no frame read",
-            a.source.source
-        )));
+        return Err(CliError::Runtime(format!("{}: no frame read", a.source)));
     }
     Ok(())
 }

@@ -19,7 +19,11 @@ mod filter;
 mod grab;
 mod load;
 mod motors;
+mod record;
+mod run;
+mod sim;
 mod source;
+mod telemetry;
 
 use clap::Parser;
 use error::CliError;
@@ -34,6 +38,10 @@ fn main() -> ExitCode {
         args::Command::Devices(a) => devices::run(&a),
         args::Command::Grab(a) => grab::run(&a),
         args::Command::Motors(args::MotorsCommand::Test(a)) => motors::test(&a),
+        args::Command::Run(a) => run::run(&a),
+        args::Command::Sim(a) => sim::run(&a),
+        args::Command::Record(a) => record::run(&a),
+        args::Command::Config(args::ConfigCommand::Check(a)) => config::check(&a),
     };
     match result {
         Ok(()) | Err(CliError::BrokenPipe) => ExitCode::SUCCESS,

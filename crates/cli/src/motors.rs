@@ -8,8 +8,8 @@ use homing_drive::wiring::wheels;
 use homing_drive::{Command, DriveError, FailSafe, Trip};
 
 use crate::args::MotorsTestArgs;
-use crate::config;
 use crate::error::CliError;
+use homing_robot::RobotConfig;
 
 /// The test's steps: every wheel in each direction, alone and together.
 const STEPS: [Command; 6] = [
@@ -23,13 +23,19 @@ const STEPS: [Command; 6] = [
 
 /// Runs the bench test; a signal stops it cleanly (exit 0), a fault is an error.
 pub fn test(args: &MotorsTestArgs) -> Result<(), CliError> {
-    let config = config::load(&args.config)?;
-    let motors = config
-        .motors
+    let config = RobotConfig::load(&args.config)?;
+    let Some(motors) = &config.motors else {
+        return Err(CliError::Usage(format!(
+            "{}: has no [motors] section to test",
+            args.config.display()
+        )));
+    };
+    let deadman = motors.deadman();
+    let motors = motors
         .open(args.dry_run, Box::new(std::io::stdout()))
         .map_err(|e| CliError::Runtime(e.to_string()))?;
-    let mut fail_safe = FailSafe::new(motors, config.motors.deadman())
-        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let mut fail_safe =
+        FailSafe::new(motors, deadman).map_err(|e| CliError::Runtime(e.to_string()))?;
     fail_safe
         .handle_signals()
         .map_err(|e| CliError::Runtime(e.to_string()))?;

@@ -12,46 +12,71 @@ use crate::error::CliError;
 /// Video file extensions (lower case).
 const VIDEO: [&str; 3] = ["avi", "mjpeg", "mjpg"];
 
+/// An open source, and whether it is a live camera (else a file replayed).
+pub struct Opened {
+    /// The frames.
+    pub source: Box<dyn FrameSource>,
+    /// A camera: latest frames at its own pace; files are replayed frame by frame.
+    pub live: bool,
+}
+
+/// What the camera flags ask for.
+pub fn camera_config(a: &SourceArgs) -> Result<CameraConfig, CliError> {
+    let formats = a
+        .format
+        .iter()
+        .map(|f| fourcc(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(CameraConfig {
+        width: a.width,
+        height: a.height,
+        fps: a.fps,
+        formats,
+        timeout: Duration::from_millis(a.timeout_ms.max(1)),
+        ..CameraConfig::default()
+    })
+}
+
 /// Opens a camera (`/dev/video*` or a card name), a video, an image or a folder;
 /// says on stderr what a camera granted.
-pub fn open(a: &SourceArgs) -> Result<Box<dyn FrameSource>, CliError> {
+pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Opened, CliError> {
     let runtime = |e: homing_capture::CaptureError| CliError::Runtime(e.to_string());
-    let path = Path::new(&a.source);
+    let path = Path::new(spec);
     let extension = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if a.source.starts_with("/dev/") || !path.exists() && extension.is_none() {
-        let formats = a
-            .format
-            .iter()
-            .map(|f| fourcc(f))
-            .collect::<Result<Vec<_>, _>>()?;
-        let config = CameraConfig {
-            width: a.width,
-            height: a.height,
-            fps: a.fps,
-            formats,
-            timeout: Duration::from_millis(a.timeout_ms.max(1)),
-            ..CameraConfig::default()
-        };
-        let camera = Camera::open(&a.source, config).map_err(runtime)?;
+    if spec.starts_with("/dev/") || !path.exists() && extension.is_none() {
+        let camera = Camera::open(spec, config.clone()).map_err(runtime)?;
         if let Some(granted) = camera.format() {
+            let formats: Vec<String> = config
+                .formats
+                .iter()
+                .map(|f| String::from_utf8_lossy(f).into_owned())
+                .collect();
             eprintln!(
                 "camera {}: asked {}x{} at {} fps ({}), granted {granted}",
                 camera.path().display(),
-                a.width,
-                a.height,
-                a.fps,
-                a.format.join(", ")
+                config.width,
+                config.height,
+                config.fps,
+                formats.join(", ")
             );
         }
-        return Ok(Box::new(camera));
+        return Ok(Opened {
+            source: Box::new(camera),
+            live: true,
+        });
     }
-    if extension.is_some_and(|e| VIDEO.contains(&e.as_str())) {
-        return Ok(Box::new(Video::open(path).map_err(runtime)?));
-    }
-    Ok(Box::new(Files::open(path, a.looping).map_err(runtime)?))
+    let source: Box<dyn FrameSource> = if extension.is_some_and(|e| VIDEO.contains(&e.as_str())) {
+        Box::new(Video::open(path).map_err(runtime)?)
+    } else {
+        Box::new(Files::open(path, looping).map_err(runtime)?)
+    };
+    Ok(Opened {
+        source,
+        live: false,
+    })
 }
 
 /// `"YUYV"` → its code; a usage error names the bad value.

@@ -264,10 +264,7 @@ fn motors_test_stops_on_sigterm_and_exits_0() {
 fn motors_errors_name_the_problem() {
     let (code, _, err) = homing(&["motors", "test", "--config", "fixtures/none.toml"]);
     assert_eq!(code, 1);
-    assert!(
-        err.contains("fixtures/none.toml: cannot read config"),
-        "{err}"
-    );
+    assert!(err.contains("fixtures/none.toml: cannot read"), "{err}");
     // The shipped example with a chip no machine has (so no real line is ever driven).
     let example = std::fs::read_to_string("../../deploy/homing.toml").unwrap();
     let path = std::env::temp_dir().join(format!("homing-motors-{}.toml", std::process::id()));
@@ -285,7 +282,11 @@ fn motors_errors_name_the_problem() {
     let (code, _, err) = homing(&["motors", "test", "--config", path.to_str().unwrap()]);
     std::fs::remove_file(&path).unwrap();
     assert_eq!(code, 2);
-    assert!(err.contains("bad config") && err.contains("chip"), "{err}");
+    assert!(
+        err.contains(path.to_str().unwrap()) && err.contains("motors.chip"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
     let (code, _, err) = homing(&["motors", "test", "--config", "fixtures/target.png"]);
     assert_eq!(code, 1);
     assert!(err.contains("fixtures/target.png"), "{err}");

@@ -22,10 +22,9 @@ use crate::fused::{self, majority_region};
 use crate::scan::{describe_runs, Detection};
 use crate::{Error, FrameMut, FrameRef, Mask, Rect, Span};
 
-/// Positions per block side.
-const BLOCK: usize = 8;
-/// Positions per superblock side.
-const SUPER: usize = 4 * BLOCK;
+/// The sides of the nested squares of positions the bounds are taken over:
+/// superblocks of 32×32 positions, blocks of 8×8, quads of 2×2, single positions.
+const LEVELS: [usize; 4] = [32, 8, 2, 1];
 
 /// Where and how to search one frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,6 +113,28 @@ impl Table<'_> {
             .wrapping_add(s[a + x0])
     }
 
+    /// The median bright pixel of the `w`×`h` region: the first column and
+    /// the first row by which half of them are counted (binary searches).
+    fn median(&self, w: usize, h: usize) -> (usize, usize) {
+        let half = self.count(0, 0, w, h).div_ceil(2);
+        let first = |len: usize, upto: &dyn Fn(usize) -> u32| {
+            let (mut lo, mut hi) = (0, len.saturating_sub(1));
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if upto(mid + 1) >= half {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            lo
+        };
+        (
+            first(w, &|x| self.count(0, 0, x, h)),
+            first(h, &|y| self.count(0, 0, w, y)),
+        )
+    }
+
     /// Bright pixels under `mask` with its corner at (`x`, `y`).
     fn count_mask(&self, spans: &[Span], x: usize, y: usize) -> u32 {
         spans
@@ -123,11 +144,21 @@ impl Table<'_> {
     }
 }
 
+/// Most rectangles a mask's bound is made of.
+const STRIPS: usize = 16;
+
 /// One mask as the search sees it.
 struct Candidate<'m> {
     spans: &'m [Span],
     bbox: Rect,
+    /// The mask cut into up to [`STRIPS`] horizontal strips, each the
+    /// bounding box of its spans: together they hold the mask, so their
+    /// counts bound it far more tightly than the bounding box (a tilted box
+    /// fills only half of its own).
+    strips: [Rect; STRIPS],
     area: u32,
+    /// The mask fills its bounding box: a count is one rectangle.
+    solid: bool,
     min_count: u32,
     /// The last position: windows fit at columns 0..=last.0, rows 0..=last.1.
     last: (usize, usize),
@@ -135,9 +166,33 @@ struct Candidate<'m> {
 
 impl Candidate<'_> {
     /// An upper bound of the count at every position of `p`: the bright
-    /// pixels of the bounding boxes of all of them together.
+    /// pixels of the bounding box widened to cover all of them, and of each
+    /// strip widened so, summed (tighter for tilted masks over a few
+    /// positions; widened strips overlap, so over many the box is tighter).
     #[inline(always)]
     fn bound(&self, t: &Table<'_>, p: Positions) -> u32 {
+        let boxed = self.density(t, p).min(self.area);
+        if self.solid {
+            return boxed;
+        }
+        let mut sum = 0;
+        for r in &self.strips {
+            if r.width > 0 {
+                sum += t.count(
+                    p.x0 + r.x,
+                    p.y0 + r.y,
+                    p.x1 + r.x + r.width,
+                    p.y1 + r.y + r.height,
+                );
+            }
+        }
+        sum.min(boxed)
+    }
+
+    /// The bright pixels of the bounding boxes of all positions of `p`
+    /// together: where it is highest, the object is.
+    #[inline(always)]
+    fn density(&self, t: &Table<'_>, p: Positions) -> u32 {
         let b = self.bbox;
         t.count(
             p.x0 + b.x,
@@ -145,16 +200,50 @@ impl Candidate<'_> {
             p.x1 + b.x + b.width,
             p.y1 + b.y + b.height,
         )
-        .min(self.area)
     }
 
-    /// The positions of superblock or block (`bx`, `by`) of side `side`.
-    fn positions(&self, bx: usize, by: usize, side: usize) -> Positions {
+    /// The exact count at (`x`, `y`).
+    #[inline(always)]
+    fn count(&self, t: &Table<'_>, x: usize, y: usize) -> u32 {
+        if self.solid {
+            let b = self.bbox;
+            t.count(x + b.x, y + b.y, x + b.x + b.width, y + b.y + b.height)
+        } else {
+            t.count_mask(self.spans, x, y)
+        }
+    }
+
+    /// Every position.
+    fn all(&self) -> Positions {
         Positions {
-            x0: bx * side,
-            x1: (bx * side + side - 1).min(self.last.0),
-            y0: by * side,
-            y1: (by * side + side - 1).min(self.last.1),
+            x0: 0,
+            x1: self.last.0,
+            y0: 0,
+            y1: self.last.1,
+        }
+    }
+}
+
+impl Positions {
+    /// The squares of `side` positions `self` splits into, in raster order
+    /// (`self` starts on a multiple of `side`).
+    fn split(self, side: usize) -> impl Iterator<Item = Positions> {
+        (self.y0..=self.y1).step_by(side).flat_map(move |y0| {
+            (self.x0..=self.x1).step_by(side).map(move |x0| Positions {
+                x0,
+                x1: (x0 + side - 1).min(self.x1),
+                y0,
+                y1: (y0 + side - 1).min(self.y1),
+            })
+        })
+    }
+
+    /// The positions of row `y` only.
+    fn row(self, y: usize) -> Positions {
+        Positions {
+            y0: y,
+            y1: y,
+            ..self
         }
     }
 }
@@ -234,56 +323,10 @@ where
         self.last = region;
         let binary = &self.binary.as_ref()[..rw * rh];
         let table = integrate(binary, rw, rh, self.integral.as_mut());
-        let mut best = None;
-        let mut first: Option<(u32, usize, usize, usize)> = None;
-        // The start: the superblock, then the block, with the highest bound.
-        for (m, mask) in masks.iter().enumerate() {
-            let Some(c) = candidate(mask, params.min_count, rw, rh) else {
-                continue;
-            };
-            for by in 0..=c.last.1 / SUPER {
-                for bx in 0..=c.last.0 / SUPER {
-                    let bound = c.bound(&table, c.positions(bx, by, SUPER));
-                    if first.is_none_or(|(b, ..)| bound > b) {
-                        first = Some((bound, m, bx, by));
-                    }
-                }
-            }
-        }
-        let mut start = None;
-        if let Some((_, m, sx, sy)) = first {
-            if let Some(c) = candidate(&masks[m], params.min_count, rw, rh) {
-                let bound = |&(bx, by): &(usize, usize)| {
-                    let p = c.positions(bx, by, BLOCK);
-                    (c.bound(&table, p), core::cmp::Reverse((by, bx)))
-                };
-                if let Some((bx, by)) = blocks_of(&c, sx, sy).max_by_key(bound) {
-                    count_block(&table, &c, m, c.positions(bx, by, BLOCK), &mut best);
-                    start = Some((m, bx, by));
-                }
-            }
-        }
-        for (m, mask) in masks.iter().enumerate() {
-            let Some(c) = candidate(mask, params.min_count, rw, rh) else {
-                continue;
-            };
-            for sy in 0..=c.last.1 / SUPER {
-                for sx in 0..=c.last.0 / SUPER {
-                    let p = c.positions(sx, sy, SUPER);
-                    if !can_win(c.bound(&table, p), &c, m, p, best) {
-                        continue;
-                    }
-                    for (bx, by) in blocks_of(&c, sx, sy) {
-                        let p = c.positions(bx, by, BLOCK);
-                        if start != Some((m, bx, by)) && can_win(c.bound(&table, p), &c, m, p, best)
-                        {
-                            count_block(&table, &c, m, p, &mut best);
-                        }
-                    }
-                }
-            }
-        }
-        let Some(b) = best else {
+        let Some(count) = best_count(&table, masks, params.min_count, rw, rh) else {
+            return Ok(None);
+        };
+        let Some(b) = earliest(&table, masks, params.min_count, rw, rh, count) else {
             return Ok(None);
         };
         let mask = &masks[b.mask];
@@ -339,64 +382,212 @@ fn candidate<M: AsRef<[Span]>>(
     {
         return None;
     }
+    let bbox = mask.bbox();
+    let rows = bbox.height.div_ceil(STRIPS).max(1);
+    let mut strips = [Rect::default(); STRIPS];
+    for s in mask.spans() {
+        let r = &mut strips[((s.y - bbox.y) / rows).min(STRIPS - 1)];
+        if r.width == 0 {
+            *r = Rect {
+                x: s.x0,
+                y: bbox.y + (s.y - bbox.y) / rows * rows,
+                width: s.x1 - s.x0,
+                height: rows.min(bbox.y + bbox.height - (bbox.y + (s.y - bbox.y) / rows * rows)),
+            };
+        } else {
+            let (x0, x1) = (r.x.min(s.x0), (r.x + r.width).max(s.x1));
+            r.x = x0;
+            r.width = x1 - x0;
+        }
+    }
     Some(Candidate {
         spans: mask.spans(),
-        bbox: mask.bbox(),
+        bbox,
+        strips,
         area: mask.area(),
+        solid: mask.area() as usize == bbox.width * bbox.height,
         min_count: min.resolve(mask.area()),
         last: (rw - mask.width(), rh - mask.height()),
     })
 }
 
-/// The blocks of superblock (`sx`, `sy`) that hold positions of `c`.
-fn blocks_of(c: &Candidate<'_>, sx: usize, sy: usize) -> impl Iterator<Item = (usize, usize)> {
-    let per = SUPER / BLOCK;
-    let (bx0, by0) = (sx * per, sy * per);
-    let bx1 = (bx0 + per - 1).min(c.last.0 / BLOCK);
-    let by1 = (by0 + per - 1).min(c.last.1 / BLOCK);
-    (by0..=by1).flat_map(move |by| (bx0..=bx1).map(move |bx| (bx, by)))
+/// The masks of `masks` that fit a `rw`×`rh` region, with their indices.
+fn candidates<'m, M: AsRef<[Span]>>(
+    masks: &'m [Mask<M>],
+    min: MinCount,
+    rw: usize,
+    rh: usize,
+) -> impl Iterator<Item = (usize, Candidate<'m>)> + 'm {
+    masks
+        .iter()
+        .enumerate()
+        .filter_map(move |(m, mask)| Some((m, candidate(mask, min, rw, rh)?)))
 }
 
-/// Whether some position of `p` could still become the best with at most `bound` pixels.
-#[inline(always)]
-fn can_win(bound: u32, c: &Candidate<'_>, m: usize, p: Positions, best: Option<Best>) -> bool {
-    if bound <= c.min_count {
-        return false;
+/// Phase 1: the highest count any mask reaches above its minimum. Starts at
+/// the densest position (found by descending the levels to the densest
+/// square each time), then, level by level, looks only into squares whose
+/// bound beats the best count so far (ties cannot raise it, so they are skipped).
+fn best_count<M: AsRef<[Span]>>(
+    t: &Table<'_>,
+    masks: &[Mask<M>],
+    min: MinCount,
+    rw: usize,
+    rh: usize,
+) -> Option<u32> {
+    let mut start: Option<(u32, usize, Positions)> = None;
+    for (m, c) in candidates(masks, min, rw, rh) {
+        let mut p = c.all();
+        for side in LEVELS {
+            let densest = p
+                .split(side)
+                .max_by_key(|&q| (c.density(t, q), core::cmp::Reverse((q.y0, q.x0))));
+            p = densest.unwrap_or(p);
+        }
+        let density = c.density(t, p);
+        if start.is_none_or(|(d, ..)| density > d) {
+            start = Some((density, m, p));
+        }
     }
-    match best {
-        None => true,
-        Some(b) => bound > b.count || (bound == b.count && (p.y0, p.x0, m) < (b.y, b.x, b.mask)),
+    let (_, m, p) = start?;
+    let mut top = None;
+    if let Some(c) = candidate(&masks[m], min, rw, rh) {
+        climb(t, &c, LEVELS.len(), p, &mut top);
+    }
+    // And every mask centred on the median bright pixel: on a lone object
+    // smaller than the window, that is a window holding all of it.
+    let (mx, my) = t.median(rw, rh);
+    for (_, c) in candidates(masks, min, rw, rh) {
+        let centre = |m: usize, offset: usize, half: usize, last: usize| {
+            m.saturating_sub(offset + half).min(last)
+        };
+        let (x, y) = (
+            centre(mx, c.bbox.x, c.bbox.width / 2, c.last.0),
+            centre(my, c.bbox.y, c.bbox.height / 2, c.last.1),
+        );
+        climb(
+            t,
+            &c,
+            LEVELS.len(),
+            Positions {
+                x0: x,
+                x1: x,
+                y0: y,
+                y1: y,
+            },
+            &mut top,
+        );
+    }
+    for (_, c) in candidates(masks, min, rw, rh) {
+        climb(t, &c, 0, c.all(), &mut top);
+    }
+    top
+}
+
+/// Raises `top` to the highest count of `c` in `p` above its minimum,
+/// looking into the squares of `LEVELS[level]` whose bound beats it.
+fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut Option<u32>) {
+    let beats = |bound: u32, top: Option<u32>| bound > c.min_count && top.is_none_or(|b| bound > b);
+    let Some(&side) = LEVELS.get(level) else {
+        let count = c.count(t, p.x0, p.y0);
+        // What the pruning rests on (checked wherever the tests count).
+        debug_assert!(
+            count <= c.bound(t, p),
+            "bound below the count at ({}, {})",
+            p.x0,
+            p.y0
+        );
+        if beats(count, *top) {
+            *top = Some(count);
+        }
+        return;
+    };
+    for q in p.split(side) {
+        if beats(c.bound(t, q), *top) {
+            climb(t, c, level + 1, q, top);
+        }
     }
 }
 
-/// Counts `c` exactly at every position of `p`, keeping the best.
-fn count_block(t: &Table<'_>, c: &Candidate<'_>, m: usize, p: Positions, best: &mut Option<Best>) {
-    let bound = c.bound(t, p);
-    for y in p.y0..=p.y1 {
-        for x in p.x0..=p.x1 {
-            let count = t.count_mask(c.spans, x, y);
-            // What the pruning rests on (checked wherever the tests count).
-            debug_assert!(
-                count <= bound,
-                "bound {bound} < count {count} at ({x}, {y})"
-            );
-            if count <= c.min_count {
-                continue;
+/// Phase 2: the first position in raster order, and at it the first mask,
+/// whose count is `count` (the highest). Rows are taken in order (32 at a
+/// time skipped where no bound reaches `count`); in each, the squares whose
+/// bound for that row reaches `count` are looked into, and the scan stops at
+/// the first hit.
+fn earliest<M: AsRef<[Span]>>(
+    t: &Table<'_>,
+    masks: &[Mask<M>],
+    min: MinCount,
+    rw: usize,
+    rh: usize,
+    count: u32,
+) -> Option<Best> {
+    let eligible = || candidates(masks, min, rw, rh).filter(move |(_, c)| c.min_count < count);
+    let last_row = eligible().map(|(_, c)| c.last.1).max()?;
+    let band = LEVELS[0];
+    for y0 in (0..=last_row).step_by(band) {
+        let live = eligible().any(|(_, c)| {
+            y0 <= c.last.1
+                && c.all()
+                    .split(band)
+                    .any(|q| q.y0 == y0 && c.bound(t, q) >= count)
+        });
+        if !live {
+            continue;
+        }
+        for y in y0..(y0 + band).min(last_row + 1) {
+            let mut hit: Option<(usize, usize)> = None;
+            for (m, c) in eligible() {
+                if y > c.last.1 {
+                    continue;
+                }
+                let end = hit.map_or(c.last.0 + 1, |(x, _)| x.min(c.last.0 + 1));
+                if let Some(x) = first_in_row(t, &c, 0, c.all().row(y), count, end) {
+                    hit = Some((x, m));
+                }
             }
-            let wins = match *best {
-                None => true,
-                Some(b) => count > b.count || (count == b.count && (y, x, m) < (b.y, b.x, b.mask)),
-            };
-            if wins {
-                *best = Some(Best {
-                    count,
-                    y,
-                    x,
-                    mask: m,
-                });
+            if let Some((x, mask)) = hit {
+                return Some(Best { count, y, x, mask });
             }
         }
     }
+    None
+}
+
+/// The first column before `end` of the one-row positions `p` where `c`
+/// counts exactly `count`, looking into the squares of `LEVELS[level]`
+/// (cut to the row) whose bound reaches it.
+fn first_in_row(
+    t: &Table<'_>,
+    c: &Candidate<'_>,
+    level: usize,
+    p: Positions,
+    count: u32,
+    end: usize,
+) -> Option<usize> {
+    let Some(&side) = LEVELS.get(level) else {
+        return (p.x0 < end && c.count(t, p.x0, p.y0) == count).then_some(p.x0);
+    };
+    // Squares are aligned on the whole range, so split from a multiple of the side.
+    let aligned = Positions {
+        x0: p.x0 - p.x0 % side,
+        ..p
+    };
+    for q in aligned.split(side) {
+        let q = Positions {
+            x0: q.x0.max(p.x0),
+            ..q
+        };
+        if q.x0 >= end {
+            break;
+        }
+        if c.bound(t, q) >= count {
+            if let Some(x) = first_in_row(t, c, level + 1, q, count, end) {
+                return Some(x);
+            }
+        }
+    }
+    None
 }
 
 /// Fills `out` with the summed-area table of the `w`×`h` binary image:

@@ -27,7 +27,7 @@ pub struct TrackConfig {
     /// Velocity gain, 0 ≤ β < 2 (0: no velocity).
     pub beta: f32,
     /// Search margin around the predicted window on each side, as a
-    /// fraction of the window size (0 to 4).
+    /// fraction of the object's size (0 to 4).
     pub margin: f32,
 }
 
@@ -230,8 +230,10 @@ impl Tracker {
         };
         let m = self.config.margin;
         let dt = t_ms.saturating_sub(self.at_ms) as f32 / 1000.0;
-        let span = |centre: f32, speed: f32, win: usize, len: usize| {
-            let half = win as f32 * (0.5 + m) + (speed * dt).abs();
+        // Every window position that could hold the object: the window's half
+        // plus the object's size × margin, plus the distance it may have moved.
+        let span = |centre: f32, speed: f32, size: f32, win: usize, len: usize| {
+            let half = win as f32 * 0.5 + size * m + (speed * dt).abs() + 2.0;
             // Truncation floors the (non-negative) start; the end rounds up.
             let lo = (centre - half).max(0.0) as usize;
             let end = (centre + half).max(0.0);
@@ -250,8 +252,8 @@ impl Tracker {
         if !(p.x.is_finite() && p.y.is_finite()) {
             return whole;
         }
-        let (x, width) = span(p.x, p.vx, window.0, frame.0);
-        let (y, height) = span(p.y, p.vy, window.1, frame.1);
+        let (x, width) = span(p.x, p.vx, p.width, window.0, frame.0);
+        let (y, height) = span(p.y, p.vy, p.height, window.1, frame.1);
         Rect {
             x,
             y,

@@ -43,3 +43,14 @@ pub trait Motors: Send + Sync {
         self.apply(Command::Stop)
     }
 }
+
+/// A boxed backend (as [`MotorsConfig::open`] gives) is a backend too.
+impl<M: Motors + ?Sized> Motors for Box<M> {
+    fn apply(&self, command: Command) -> Result<(), DriveError> {
+        (**self).apply(command)
+    }
+
+    fn stop(&self) -> Result<(), DriveError> {
+        (**self).stop()
+    }
+}

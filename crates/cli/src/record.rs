@@ -1,0 +1,65 @@
+//! `homing record`: a source's frames stored as a raw MJPEG file (JPEGs back
+//! to back), which `homing run --source` and `homing grab` replay.
+
+use std::io::{BufWriter, Write};
+
+use homing_capture::ErrorKind;
+use image::codecs::jpeg::JpegEncoder;
+use image::ExtendedColorType;
+
+use crate::args::RecordArgs;
+use crate::error::CliError;
+use crate::source;
+
+/// JPEG quality of the stored frames.
+const QUALITY: u8 = 90;
+
+/// Stores up to `a.frames` frames; per-frame trouble is reported and recording goes on.
+pub fn run(a: &RecordArgs) -> Result<(), CliError> {
+    if a.frames == 0 {
+        return Err(CliError::Usage("--frames must be at least 1".into()));
+    }
+    let config = source::camera_config(&a.camera)?;
+    let mut source = source::open(&a.source, &config, a.camera.looping)?.source;
+    let write_error =
+        |e: std::io::Error| CliError::Runtime(format!("{}: cannot write: {e}", a.out.display()));
+    let file = std::fs::File::create(&a.out).map_err(write_error)?;
+    let mut out = BufWriter::new(file);
+    let mut buf = Vec::new();
+    let (mut stored, mut tries) = (0u64, 0u64);
+    while stored < a.frames && tries < a.frames.saturating_mul(4) {
+        tries += 1;
+        let info = match source.next_frame(&mut buf) {
+            Ok(info) => info,
+            Err(e) => match e.kind() {
+                ErrorKind::End => break,
+                ErrorKind::Skip | ErrorKind::Retry => {
+                    eprintln!("homing: {e}");
+                    continue;
+                }
+                _ => return Err(CliError::Runtime(e.to_string())),
+            },
+        };
+        JpegEncoder::new_with_quality(&mut out, QUALITY)
+            .encode(
+                &buf[..info.width * info.height],
+                info.width as u32,
+                info.height as u32,
+                ExtendedColorType::L8,
+            )
+            .map_err(|e| {
+                CliError::Runtime(format!(
+                    "{}: cannot encode frame {}: {e}",
+                    a.out.display(),
+                    info.sequence
+                ))
+            })?;
+        stored += 1;
+    }
+    out.flush().map_err(write_error)?;
+    if stored == 0 {
+        return Err(CliError::Runtime(format!("{}: no frame read", a.source)));
+    }
+    say!("recorded {stored} frames to {}", a.out.display());
+    Ok(())
+}

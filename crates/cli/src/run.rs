@@ -1,0 +1,73 @@
+//! `homing run`: the robot loop on a camera, or replaying a video, image
+//! folder or .mjpeg recording frame by frame.
+
+use std::time::Duration;
+
+use homing_drive::failsafe::DEFAULT_DEADMAN;
+use homing_drive::{DryRun, Motors};
+use homing_robot::target::Shape;
+use homing_robot::{Options, Robot, Telemetry};
+
+use crate::args::RunArgs;
+use crate::error::CliError;
+use crate::{config, source, telemetry};
+
+/// Runs the loop until the object is reached, the input ends, the frame
+/// limit, or a signal; the motors are stopped on every way out.
+pub fn run(a: &RunArgs) -> Result<(), CliError> {
+    let config = config::load(a.config.as_deref(), &a.tune)?;
+    if a.frames == Some(0) {
+        return Err(CliError::Usage("--frames must be at least 1".into()));
+    }
+    let shape = match &config.target.mask {
+        Some(path) => Some(Shape::load(path).map_err(CliError::from)?),
+        None => None,
+    };
+    let spec = a
+        .source
+        .clone()
+        .unwrap_or_else(|| config.camera.device.clone());
+    let camera = config.camera_config()?;
+    let opened = source::open(&spec, &camera, false)?;
+    let motors: Box<dyn Motors> = match &config.motors {
+        Some(m) if !a.dry_run => m
+            .open(false, Box::new(std::io::stderr()))
+            .map_err(|e| CliError::Runtime(e.to_string()))?,
+        _ => Box::new(DryRun::new(Box::new(std::io::stderr()))),
+    };
+    let deadman = config
+        .motors
+        .as_ref()
+        .map_or(DEFAULT_DEADMAN, |m| m.deadman());
+    let telemetry = match &a.telemetry {
+        Some(path) => Telemetry::to(telemetry::open(path)?),
+        None => Telemetry::none(),
+    };
+    let options = Options {
+        frames: a.frames,
+        keep_running: a.keep_running,
+        quiet: a.quiet,
+        // A file is replayed at the camera's nominal rate, whatever its pace.
+        period: (!opened.live).then(|| Duration::from_secs_f64(1.0 / config.camera.fps as f64)),
+        median: a.tune.median,
+        min_count: a.tune.min_count,
+    };
+    let mut robot = Robot::new(
+        opened.source,
+        motors,
+        deadman,
+        config,
+        shape,
+        telemetry,
+        options,
+    )
+    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    robot
+        .fail_safe()
+        .handle_signals()
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    robot.fail_safe().install_panic_hook();
+    let summary = robot.run().map_err(|e| CliError::Runtime(e.to_string()))?;
+    eprintln!("homing run: {summary}");
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! `homing sim`: the robot in a simulated world, one scenario or all.
+
+use homing_robot::sim::{self, scenario::BUILT_IN, simulate, Scenario, SimResult};
+use homing_robot::{Options, Telemetry};
+use serde_json::json;
+
+use crate::args::SimArgs;
+use crate::error::CliError;
+use crate::{config, telemetry};
+
+/// Runs the scenario(s) and prints how each went; fails unless every one
+/// reached its object.
+pub fn run(a: &SimArgs) -> Result<(), CliError> {
+    let config = config::load(a.config.as_deref(), &a.tune)?;
+    let all = a.scenario == "all";
+    if all && a.telemetry.is_some() {
+        return Err(CliError::Usage(
+            "--telemetry records one scenario: name it with --scenario".into(),
+        ));
+    }
+    if a.frames == Some(0) {
+        return Err(CliError::Usage("--frames must be at least 1".into()));
+    }
+    let scenarios: Vec<Scenario> = if all {
+        BUILT_IN
+            .iter()
+            .filter_map(|(name, _)| Scenario::built_in(name))
+            .collect()
+    } else {
+        vec![sim::scenario(&a.scenario)?]
+    };
+    if all && !a.json {
+        say!(
+            "{:<12} {:>7} {:>7} {:>15} {:>13}",
+            "scenario",
+            "reached",
+            "frames",
+            "final distance",
+            "mean process"
+        );
+    }
+    let mut missed = Vec::new();
+    for mut scenario in scenarios {
+        if let Some(seed) = a.seed {
+            scenario.seed = seed;
+        }
+        let telemetry = match &a.telemetry {
+            Some(path) => Telemetry::to(telemetry::open(path)?),
+            None => Telemetry::none(),
+        };
+        let options = Options {
+            frames: a.frames,
+            keep_running: a.keep_running,
+            quiet: a.quiet || all || a.json,
+            period: None,
+            median: a.tune.median,
+            min_count: a.tune.min_count,
+        };
+        let record = a.record.as_ref().map(|dir| {
+            if all {
+                dir.join(&scenario.name)
+            } else {
+                dir.clone()
+            }
+        });
+        let r = simulate(scenario, &config, options, telemetry, record.as_deref())
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+        report(a, all, &r)?;
+        if !r.reached {
+            missed.push(r.scenario);
+        }
+    }
+    match missed.len() {
+        0 => Ok(()),
+        _ => Err(CliError::Runtime(format!(
+            "not reached within the frame budget: {}",
+            missed.join(", ")
+        ))),
+    }
+}
+
+fn report(a: &SimArgs, all: bool, r: &SimResult) -> Result<(), CliError> {
+    let distance = (r.final_distance_m * 100.0).round() / 100.0;
+    let process = (r.mean_process_us * 10.0).round() / 10.0;
+    if a.json {
+        say!(
+            "{}",
+            json!({"scenario": r.scenario, "reached": r.reached, "frames": r.frames,
+                "final_distance_m": distance, "mean_process_us": process})
+        );
+    } else if all {
+        say!(
+            "{:<12} {:>7} {:>7} {:>13.2} m {:>10.0} µs",
+            r.scenario,
+            if r.reached { "yes" } else { "no" },
+            r.frames,
+            r.final_distance_m,
+            r.mean_process_us
+        );
+    } else {
+        let how = match r.summary.reached_at {
+            Some(n) => format!("reached the object at frame {n}"),
+            None => "did not reach the object".into(),
+        };
+        say!(
+            "sim {}: {how}; {} frames, {:.2} m from the object at {:+.1}°, {} with the object, mean processing {:.0} µs",
+            r.scenario,
+            r.frames,
+            r.final_distance_m,
+            r.final_bearing_deg,
+            r.summary.detections,
+            r.mean_process_us
+        );
+    }
+    Ok(())
+}
