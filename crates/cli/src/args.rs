@@ -139,7 +139,8 @@ pub struct SimArgs {
 /// `homing record`.
 #[derive(Debug, Args)]
 pub struct RecordArgs {
-    /// A camera (/dev/video0 or its card name), or any other source grab reads.
+    /// A camera (/dev/video0 or its card name), any other source grab reads, or
+    /// sim:SCENARIO (the simulated camera, the robot driving straight ahead).
     #[arg(long)]
     pub source: String,
     #[command(flatten)]

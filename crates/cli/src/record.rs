@@ -1,9 +1,14 @@
 //! `homing record`: a source's frames stored as a raw MJPEG file (JPEGs back
-//! to back), which `homing run --source` and `homing grab` replay.
+//! to back), which `homing run --source` and `homing grab` replay. The
+//! source `sim:NAME` is a scenario's simulated camera on a robot driving
+//! straight ahead: a recording to try `homing run` on without a camera.
 
 use std::io::{BufWriter, Write};
 
-use homing_capture::ErrorKind;
+use homing_capture::{ErrorKind, FrameSource};
+use homing_core::Command;
+use homing_drive::Motors;
+use homing_robot::sim::{self, Sim};
 use image::codecs::jpeg::JpegEncoder;
 use image::ExtendedColorType;
 
@@ -19,8 +24,18 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     if a.frames == 0 {
         return Err(CliError::Usage("--frames must be at least 1".into()));
     }
-    let config = source::camera_config(&a.camera)?;
-    let mut source = source::open(&a.source, &config, a.camera.looping)?.source;
+    let mut source = match a.source.strip_prefix("sim:") {
+        // The simulated camera of a scenario, the robot driving straight ahead.
+        Some(name) => {
+            let sim = Sim::new(sim::scenario(name)?)?;
+            let _ = sim.motors().apply(Command::Forward);
+            Box::new(sim.camera())
+        }
+        None => {
+            let config = source::camera_config(&a.camera)?;
+            source::open(&a.source, &config, a.camera.looping)?.source
+        }
+    };
     let write_error =
         |e: std::io::Error| CliError::Runtime(format!("{}: cannot write: {e}", a.out.display()));
     let file = std::fs::File::create(&a.out).map_err(write_error)?;

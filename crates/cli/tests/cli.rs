@@ -373,3 +373,202 @@ fn a_closed_stdout_ends_quietly() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// A temporary file path for this test process.
+fn temp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("homing-cli-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn sim_alone_runs_the_default_scenario_to_the_object() {
+    let (code, out, err) = homing(&["sim", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert!(
+        out.starts_with("sim straight: reached the object at frame "),
+        "{out}"
+    );
+    assert!(out.contains("m from the object"), "{out}");
+}
+
+#[test]
+fn sim_json_names_the_scenario_and_its_result() {
+    let (code, out, err) = homing(&["sim", "--scenario", "side", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["scenario"], "side");
+    assert_eq!(v["reached"], true);
+    assert!(v["frames"].as_u64().unwrap() <= 500, "{v}");
+    assert!(v["final_distance_m"].as_f64().unwrap() < 0.8, "{v}");
+    assert!(v["mean_process_us"].as_f64().unwrap() > 0.0, "{v}");
+}
+
+#[test]
+fn sim_errors_are_one_line_naming_the_scenario_and_field() {
+    let (code, _, err) = homing(&["sim", "--scenario", "nowhere"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains(
+            "\"nowhere\" is neither a scenario file nor a built-in scenario (straight, side"
+        ),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let path = temp("bad-scenario.toml");
+    std::fs::write(
+        &path,
+        "name = \"x\"\nframes = 10\n[object]\nx = 1\ny = 0\nradius_m = -1\n",
+    )
+    .unwrap();
+    let (code, _, err) = homing(&["sim", "--scenario", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 2);
+    assert!(
+        err.contains(path.to_str().unwrap()) && err.contains("object.radius_m: -1 is out of range"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let (code, _, err) = homing(&["sim", "--scenario", "all", "--telemetry", "-"]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn a_recording_replays_through_run_one_record_per_frame() {
+    let path = temp("approach.mjpeg");
+    let file = path.to_str().unwrap();
+    let (code, out, err) = homing(&[
+        "record",
+        "--source",
+        "sim:straight",
+        "--out",
+        file,
+        "--frames",
+        "40",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("recorded 40 frames"), "{out}");
+    let (code, out, err) = homing(&["run", "--source", file, "--telemetry", "-", "--quiet"]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 0, "{err}");
+    let records: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(records.len(), 40);
+    for (i, r) in records.iter().enumerate() {
+        assert_eq!(r["frame"], i as u64);
+        for field in [
+            "t_ms",
+            "found",
+            "confirmed",
+            "x",
+            "y",
+            "width",
+            "height",
+            "angle",
+            "centroid_x",
+            "centroid_y",
+            "track_x",
+            "track_y",
+            "count",
+            "k",
+            "command",
+            "capture_us",
+            "process_us",
+        ] {
+            assert!(r.get(field).is_some(), "record {i} has no {field}: {r}");
+        }
+        assert_eq!(r["found"], true, "{r}");
+        // The object is straight ahead, at the image centre's column (the
+        // first frames' window is smaller than the object, until the filter
+        // schedule has grown it).
+        let off = (r["centroid_x"].as_f64().unwrap() - 319.5).abs();
+        assert!(off < if i < 3 { 8.0 } else { 3.0 }, "{r}");
+    }
+    // Stand still until the track is confirmed (3 frames), then drive at it.
+    assert_eq!(records[0]["command"], "stop");
+    assert_eq!(records[2]["confirmed"], true);
+    assert!(records[3..].iter().all(|r| r["command"] == "forward"));
+    // A file replays at the nominal 30 fps.
+    assert_eq!(records[30]["t_ms"], 1000);
+    assert!(
+        err.contains("homing run: 40 frames, 40 with the object"),
+        "{err}"
+    );
+}
+
+#[test]
+fn run_errors_stop_before_driving_and_name_the_problem() {
+    let (code, _, err) = homing(&["run", "--source", "fixtures/no-such.mjpeg"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("fixtures/no-such.mjpeg"), "{err}");
+    let (code, _, err) = homing(&["run", "--source", "fixtures/target.png", "--median", "4"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--median"), "{err}");
+    let (code, _, err) = homing(&["run", "--source", "fixtures/target.png", "--angles=0,100"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--angles") && err.contains("100"), "{err}");
+    // A target larger than the frame.
+    let (code, _, err) = homing(&[
+        "run",
+        "--source",
+        "fixtures/target.png",
+        "--window",
+        "400x40",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("larger than the 320x240 frame"), "{err}");
+}
+
+#[test]
+fn run_on_an_image_finds_the_object_with_the_file_tilt_and_window() {
+    let (code, out, err) = homing(&[
+        "run",
+        "--source",
+        "fixtures/target.png",
+        "--telemetry",
+        "-",
+        "--quiet",
+        "--angles=0",
+        "--window",
+        "41x41",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(r["found"], true, "{r}");
+    assert!(
+        (r["centroid_x"].as_f64().unwrap() - 201.0).abs() < 1.5,
+        "{r}"
+    );
+    assert!(
+        (r["centroid_y"].as_f64().unwrap() - 137.0).abs() < 1.5,
+        "{r}"
+    );
+    assert_eq!(r["angle"], 0.0);
+}
+
+#[test]
+fn config_check_prints_the_values_in_effect() {
+    let (code, out, err) = homing(&["config", "check", "deploy/homing.toml"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("# deploy/homing.toml: valid."), "{out}");
+    for line in [
+        "[camera]",
+        "bright = \"auto\"",
+        "[[detect.band]]",
+        "angles = [-45, -30, -15, 0, 15, 30, 45]",
+        "left = { forward = 17, back = 27, enable = 12 }",
+    ] {
+        assert!(out.contains(line), "no {line:?} in\n{out}");
+    }
+    let path = temp("bad.toml");
+    std::fs::write(&path, "[track]\nlost_ms = 0\n").unwrap();
+    let (code, _, err) = homing(&["config", "check", path.to_str().unwrap()]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("track.lost_ms") && err.contains(path.to_str().unwrap()),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

@@ -350,7 +350,7 @@ impl<S: FrameSource> Robot<S> {
     /// The frame's time in ms: the source's clock, or frame number × period.
     fn t_ms(&self, info: &FrameInfo) -> u64 {
         match self.options.period {
-            Some(p) => (p.as_micros() as u64 * info.sequence) / 1000,
+            Some(p) => ((p.as_nanos() * info.sequence as u128 + 500_000) / 1_000_000) as u64,
             None => info.timestamp.as_millis() as u64,
         }
     }

@@ -1,0 +1,100 @@
+//! The steady-state loop allocates nothing, telemetry included: the
+//! simulated robot runs 1 000 frames after warming up under a global
+//! allocator that counts every allocation in every thread (the fail-safe's
+//! watchdog too), and the count must not move. Its own binary, so nothing
+//! else runs while it counts.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use homing_robot::sim::{Scenario, Sim, DEADMAN};
+use homing_robot::{Options, Robot, RobotConfig, Step, Telemetry};
+
+/// The system allocator, counting allocations in all threads.
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to the system allocator; the counter
+// is a static atomic, which allocates nothing.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: the caller's contract for `alloc` is passed on as is.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract for `dealloc` is passed on as is.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: the caller's contract for `realloc` is passed on as is.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn a_thousand_frames_of_the_loop_allocate_nothing() {
+    // Search, tracking, band changes, arrival and then standing at the
+    // object, telemetry written to a file all along.
+    let path = std::env::temp_dir().join(format!("homing-alloc-{}.jsonl", std::process::id()));
+    let file = std::fs::File::create(&path).unwrap();
+    let sim = Sim::new(Scenario::built_in("straight").unwrap()).unwrap();
+    let mut robot = Robot::new(
+        sim.camera(),
+        sim.motors(),
+        DEADMAN,
+        RobotConfig::default(),
+        None,
+        Telemetry::to(Box::new(file)),
+        Options {
+            keep_running: true,
+            quiet: true,
+            frames: Some(1_100),
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    // The counter does count.
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    std::hint::black_box(Vec::<u8>::with_capacity(1));
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 1);
+    for _ in 0..50 {
+        assert!(matches!(robot.step().unwrap(), Step::Frame(_)));
+    }
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut bands = std::collections::BTreeSet::new();
+    let mut frames = 0;
+    let mut found = 0;
+    for _ in 0..1_000 {
+        let Step::Frame(outcome) = robot.step().unwrap() else {
+            panic!("the simulated camera always has a frame");
+        };
+        frames += 1;
+        found += usize::from(outcome.found.is_some());
+        // Recording the band allocates only the first time each is seen.
+        if !bands.contains(&outcome.band) {
+            let during = ALLOCATIONS.load(Ordering::SeqCst);
+            bands.insert(outcome.band);
+            let inserted = ALLOCATIONS.load(Ordering::SeqCst) - during;
+            ALLOCATIONS.fetch_sub(inserted, Ordering::SeqCst);
+        }
+    }
+    let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let summary = *robot.summary();
+    drop(robot);
+    let records = std::fs::read_to_string(&path).unwrap().lines().count();
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(allocated, 0, "allocations in 1000 frames of the loop");
+    // The loop did the real work: it tracked the object through several
+    // bands of the filter schedule, arrived, and wrote every record.
+    assert_eq!(frames, 1_000);
+    assert!(found > 900, "object found in {found} of 1000 frames");
+    assert!(bands.len() >= 3, "bands seen: {bands:?}");
+    assert!(summary.reached_at.is_some(), "{summary:?}");
+    assert_eq!(records, 1_050);
+}
