@@ -166,6 +166,11 @@ impl Tracker {
         })
     }
 
+    /// The settings.
+    pub fn config(&self) -> TrackConfig {
+        self.config
+    }
+
     /// Where the track stands.
     pub fn status(&self) -> Status {
         self.status

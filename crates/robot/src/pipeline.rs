@@ -147,6 +147,13 @@ impl Pipeline {
         })
     }
 
+    /// Forgets the track: the next frame is searched whole, from the first band.
+    pub fn reset(&mut self) -> Result<(), homing_core::Error> {
+        self.tracker = Tracker::new(self.tracker.config())?;
+        self.band = 0;
+        Ok(())
+    }
+
     /// Uses `pixels` as every band's minimum count instead of its fill fraction.
     pub fn with_min_count(mut self, pixels: Option<u32>) -> Self {
         self.min_count = pixels;
