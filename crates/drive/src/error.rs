@@ -1,12 +1,49 @@
-//! What can go wrong driving the motors, in words a person can act on.
+//! What can go wrong driving the motors, in words a person can act on, and
+//! what a loop can do about it ([`DriveError::kind`]).
 
 use std::fmt;
+use std::io;
 use std::path::PathBuf;
 
 use crate::failsafe::Trip;
 
+/// What a robot loop can do about a [`DriveError`], whatever the backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// Opening or configuring the motors failed before anything was driven: fix the config or the wiring.
+    Setup,
+    /// A hardware write failed while driving (the fail-safe has tripped on it).
+    Write,
+    /// The fail-safe has tripped: no command is accepted; see the [`Trip`].
+    Stopped,
+}
+
+/// The part of starting the fail-safe that failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FailSafeStep {
+    /// Spawning the deadman watchdog thread.
+    Watchdog,
+    /// Registering the signal handlers.
+    Signals,
+    /// Spawning the thread that receives the signals.
+    SignalThread,
+}
+
+impl fmt::Display for FailSafeStep {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FailSafeStep::Watchdog => "cannot start the watchdog thread",
+            FailSafeStep::Signals => "cannot handle signals",
+            FailSafeStep::SignalThread => "cannot start the signal thread",
+        })
+    }
+}
+
 /// A motor backend or fail-safe error.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum DriveError {
     /// No GPIO chip has this path, name or label.
     ChipNotFound {
@@ -20,7 +57,7 @@ pub enum DriveError {
         /// The chip's device path.
         path: PathBuf,
         /// Why, from the kernel.
-        reason: String,
+        error: gpio_cdev::Error,
     },
     /// A configured line offset does not exist on the chip.
     LineOutOfRange {
@@ -52,14 +89,45 @@ pub enum DriveError {
         /// The chip's path.
         chip: PathBuf,
         /// Why, from the kernel.
-        reason: String,
+        error: gpio_cdev::Error,
     },
-    /// Writing the line levels failed.
-    Write(String),
+    /// Writing the motor outputs failed.
+    Write {
+        /// The device written to (the GPIO chip's path).
+        device: PathBuf,
+        /// Why, from the kernel.
+        error: io::Error,
+    },
     /// The fail-safe has stopped the motors for good; no command is accepted.
     Stopped(Trip),
+    /// The fail-safe was given a deadman timeout of 0.
+    ZeroDeadman,
     /// Starting the fail-safe's threads or signal handling failed.
-    FailSafe(String),
+    FailSafe {
+        /// What was being started.
+        step: FailSafeStep,
+        /// Why, from the system.
+        error: io::Error,
+    },
+}
+
+impl DriveError {
+    /// What a loop can do about this error.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            DriveError::Write { .. } => ErrorKind::Write,
+            DriveError::Stopped(_) => ErrorKind::Stopped,
+            DriveError::ChipNotFound { .. }
+            | DriveError::OpenChip { .. }
+            | DriveError::LineOutOfRange { .. }
+            | DriveError::DuplicateLine(_)
+            | DriveError::LineBusy { .. }
+            | DriveError::NoV1Abi { .. }
+            | DriveError::Request { .. }
+            | DriveError::ZeroDeadman
+            | DriveError::FailSafe { .. } => ErrorKind::Setup,
+        }
+    }
 }
 
 impl fmt::Display for DriveError {
@@ -75,9 +143,9 @@ impl fmt::Display for DriveError {
                 "GPIO chip {chip:?} not found; the chips here are: {}",
                 available.join(", ")
             ),
-            DriveError::OpenChip { path, reason } => write!(
+            DriveError::OpenChip { path, error } => write!(
                 f,
-                "cannot open GPIO chip {}: {reason} (is the user in the chip's group? see deploy/)",
+                "cannot open GPIO chip {}: {error} (is the user in the chip's group? see deploy/)",
                 path.display()
             ),
             DriveError::LineOutOfRange {
@@ -117,12 +185,22 @@ impl fmt::Display for DriveError {
                  CONFIG_GPIO_CDEV_V1, which homing needs",
                 chip.display()
             ),
-            DriveError::Request { chip, reason } => {
-                write!(f, "cannot request lines on {}: {reason}", chip.display())
+            DriveError::Request { chip, error } => {
+                write!(f, "cannot request lines on {}: {error}", chip.display())
             }
-            DriveError::Write(reason) => write!(f, "cannot set the motor lines: {reason}"),
+            DriveError::Write { device, error } => write!(
+                f,
+                "cannot set the motor lines: {error} on {}",
+                device.display()
+            ),
             DriveError::Stopped(trip) => write!(f, "motors are stopped for good: {trip}"),
-            DriveError::FailSafe(reason) => write!(f, "cannot start the motor fail-safe: {reason}"),
+            DriveError::ZeroDeadman => write!(
+                f,
+                "cannot start the motor fail-safe: the deadman timeout must be above 0 ms"
+            ),
+            DriveError::FailSafe { step, error } => {
+                write!(f, "cannot start the motor fail-safe: {step}: {error}")
+            }
         }
     }
 }

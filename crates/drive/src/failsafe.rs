@@ -26,6 +26,7 @@ use std::time::{Duration, Instant};
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 use signal_hook::iterator::{Handle, Signals};
 
+use crate::error::FailSafeStep;
 use crate::{Command, DriveError, Motors};
 
 /// The deadman timeout used when the config names none: 300 ms.
@@ -132,9 +133,7 @@ impl FailSafe {
     /// Wraps `motors`, writes STOP, and starts the deadman watchdog (`deadman` > 0).
     pub fn new(motors: Box<dyn Motors>, deadman: Duration) -> Result<Self, DriveError> {
         if deadman.is_zero() {
-            return Err(DriveError::FailSafe(
-                "the deadman timeout must be above 0 ms".into(),
-            ));
+            return Err(DriveError::ZeroDeadman);
         }
         motors.stop()?;
         let shared = Arc::new(Shared {
@@ -155,7 +154,10 @@ impl FailSafe {
         let watchdog = std::thread::Builder::new()
             .name("homing-deadman".into())
             .spawn(move || watched.watch())
-            .map_err(|e| DriveError::FailSafe(format!("cannot start the watchdog thread: {e}")))?;
+            .map_err(|error| DriveError::FailSafe {
+                step: FailSafeStep::Watchdog,
+                error,
+            })?;
         Ok(FailSafe {
             shared,
             watchdog: Some(watchdog),
@@ -165,8 +167,11 @@ impl FailSafe {
 
     /// Stops the motors on SIGINT, SIGTERM and SIGHUP (see the module docs).
     pub fn handle_signals(&mut self) -> Result<(), DriveError> {
-        let mut signals = Signals::new([SIGINT, SIGTERM, SIGHUP])
-            .map_err(|e| DriveError::FailSafe(format!("cannot handle signals: {e}")))?;
+        let mut signals =
+            Signals::new([SIGINT, SIGTERM, SIGHUP]).map_err(|error| DriveError::FailSafe {
+                step: FailSafeStep::Signals,
+                error,
+            })?;
         let handle = signals.handle();
         let shared = self.shared.clone();
         let thread = std::thread::Builder::new()
@@ -181,7 +186,10 @@ impl FailSafe {
                     shared.trip(Trip::Signal(signal));
                 }
             })
-            .map_err(|e| DriveError::FailSafe(format!("cannot start the signal thread: {e}")))?;
+            .map_err(|error| DriveError::FailSafe {
+                step: FailSafeStep::SignalThread,
+                error,
+            })?;
         self.signals = Some((handle, thread));
         Ok(())
     }

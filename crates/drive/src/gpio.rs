@@ -46,7 +46,7 @@ impl GpioMotors {
             let info = chip
                 .get_line(offset)
                 .and_then(|line| line.info())
-                .map_err(|e| request_error(&e, &path, offset))?;
+                .map_err(|e| request_error(e, &path, offset))?;
             if info.is_used() {
                 return Err(DriveError::LineBusy {
                     offset,
@@ -59,7 +59,7 @@ impl GpioMotors {
         let handle = chip
             .get_lines(&offsets)
             .and_then(|lines| lines.request(LineRequestFlags::OUTPUT, stop.as_slice(), CONSUMER))
-            .map_err(|e| request_error(&e, &path, offsets[0]))?;
+            .map_err(|e| request_error(e, &path, offsets[0]))?;
         Ok(GpioMotors {
             handle,
             wiring,
@@ -77,7 +77,10 @@ impl Motors for GpioMotors {
     fn apply(&self, command: Command) -> Result<(), DriveError> {
         self.handle
             .set_values(self.wiring.levels(command).as_slice())
-            .map_err(|e| DriveError::Write(format!("{} on {}", e, self.chip.display())))
+            .map_err(|e| DriveError::Write {
+                device: self.chip.clone(),
+                error: std::io::Error::other(e),
+            })
     }
 }
 
@@ -98,7 +101,7 @@ fn find_chip(spec: &str) -> Result<Chip, DriveError> {
             },
             _ => DriveError::OpenChip {
                 path: spec.into(),
-                reason: e.to_string(),
+                error: e,
             },
         });
     }
@@ -126,9 +129,9 @@ fn available() -> Vec<String> {
 }
 
 /// Maps a failed line-info or line-request ioctl to what it means.
-fn request_error(e: &gpio_cdev::Error, chip: &Path, offset: u32) -> DriveError {
+fn request_error(e: gpio_cdev::Error, chip: &Path, offset: u32) -> DriveError {
     let chip = chip.to_path_buf();
-    match errno(e) {
+    match errno(&e) {
         Some(Errno::EBUSY) => DriveError::LineBusy {
             offset,
             chip,
@@ -136,10 +139,7 @@ fn request_error(e: &gpio_cdev::Error, chip: &Path, offset: u32) -> DriveError {
         },
         // Without CONFIG_GPIO_CDEV_V1 the v1 ioctls fall through to -EINVAL.
         Some(Errno::EINVAL) | Some(Errno::ENOTTY) => DriveError::NoV1Abi { chip },
-        _ => DriveError::Request {
-            chip,
-            reason: e.to_string(),
-        },
+        _ => DriveError::Request { chip, error: e },
     }
 }
 
@@ -171,7 +171,7 @@ mod tests {
     #[test]
     fn kernel_errors_map_to_what_they_mean() {
         let chip = Path::new("/dev/gpiochip3");
-        let busy = request_error(&os_error(Errno::EBUSY), chip, 5);
+        let busy = request_error(os_error(Errno::EBUSY), chip, 5);
         assert!(
             matches!(busy, DriveError::LineBusy { offset: 5, .. }),
             "{busy}"
@@ -179,9 +179,9 @@ mod tests {
         assert!(busy
             .to_string()
             .contains("line 5 of /dev/gpiochip3 is busy"));
-        let v1 = request_error(&os_error(Errno::EINVAL), chip, 5);
+        let v1 = request_error(os_error(Errno::EINVAL), chip, 5);
         assert!(v1.to_string().contains("CONFIG_GPIO_CDEV_V1"), "{v1}");
-        let other = request_error(&os_error(Errno::EACCES), chip, 5);
+        let other = request_error(os_error(Errno::EACCES), chip, 5);
         assert!(matches!(other, DriveError::Request { .. }), "{other}");
     }
 

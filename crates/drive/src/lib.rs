@@ -8,7 +8,7 @@
 //! | [`config`] | the `[motors]` config section and opening its backend |
 //! | [`wiring`] | which GPIO line is which, and the command → line-level table |
 //! | [`gpio`] | the real backend: the kernel's GPIO character device (`gpio-cdev`) |
-//! | [`log`] | the dry-run backend: prints each command change |
+//! | [`dry_run`] | the dry-run backend: prints each command change |
 //! | [`record`] | the recording backend, for tests and the simulator |
 //! | [`failsafe`] | stops the motors on signals, panics, a stale command (deadman) or a fault |
 //!
@@ -17,19 +17,19 @@
 //! robot loop holds its own reference.
 
 pub mod config;
+pub mod dry_run;
 pub mod error;
 pub mod failsafe;
 pub mod gpio;
-pub mod log;
 pub mod record;
 pub mod wiring;
 
 pub use config::MotorsConfig;
-pub use error::DriveError;
+pub use dry_run::DryRun;
+pub use error::{DriveError, ErrorKind};
 pub use failsafe::{FailSafe, Trip};
 pub use gpio::GpioMotors;
 pub use homing_core::Command;
-pub use log::DryRun;
 pub use record::{Recorder, Recording};
 pub use wiring::{Line, Wheel, Wiring};
 

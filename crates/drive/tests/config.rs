@@ -71,4 +71,5 @@ fn opening_refuses_duplicates_and_missing_chips() {
     let e = m.open(false, Box::new(std::io::sink())).err().unwrap();
     assert!(matches!(e, DriveError::ChipNotFound { .. }), "{e}");
     assert!(e.to_string().contains("/dev/no-such-gpiochip"), "{e}");
+    assert_eq!(e.kind(), homing_drive::ErrorKind::Setup);
 }

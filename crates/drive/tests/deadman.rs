@@ -3,7 +3,7 @@
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
-use homing_drive::{Command, DriveError, FailSafe, Motors, Recorder, Recording, Trip};
+use homing_drive::{Command, DriveError, ErrorKind, FailSafe, Motors, Recorder, Recording, Trip};
 
 /// Waits up to 5 s for `f` to hold.
 fn eventually(mut f: impl FnMut() -> bool) -> bool {
@@ -91,7 +91,10 @@ impl Motors for &'static Flaky {
             return Ok(());
         }
         if self.ok.load(Ordering::SeqCst) == 0 {
-            return Err(DriveError::Write("EIO on /dev/gpiochip9".into()));
+            return Err(DriveError::Write {
+                device: "/dev/gpiochip9".into(),
+                error: std::io::Error::from_raw_os_error(5), // EIO
+            });
         }
         self.ok.fetch_sub(1, Ordering::SeqCst);
         Ok(())
@@ -107,16 +110,18 @@ fn a_failed_write_stops_and_latches() {
     let fail_safe = FailSafe::new(Box::new(flaky), Duration::from_millis(300)).unwrap();
     fail_safe.apply(Command::Forward).unwrap();
     let stops = flaky.stops.load(Ordering::SeqCst);
-    assert!(matches!(
-        fail_safe.apply(Command::Forward),
-        Err(DriveError::Write(_))
-    ));
+    let e = fail_safe.apply(Command::Forward).unwrap_err();
+    assert!(matches!(e, DriveError::Write { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Write);
+    assert_eq!(
+        e.to_string(),
+        "cannot set the motor lines: Input/output error (os error 5) on /dev/gpiochip9"
+    );
     assert!(flaky.stops.load(Ordering::SeqCst) > stops);
     assert!(matches!(fail_safe.tripped(), Some(Trip::Fault(_))));
-    assert!(matches!(
-        fail_safe.apply(Command::Back),
-        Err(DriveError::Stopped(_))
-    ));
+    let e = fail_safe.apply(Command::Back).unwrap_err();
+    assert!(matches!(e, DriveError::Stopped(_)), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Stopped);
 }
 
 #[test]
@@ -126,6 +131,7 @@ fn a_zero_deadman_is_refused() {
         .err()
         .unwrap();
     assert!(e.to_string().contains("deadman"), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Setup);
 }
 
 #[test]
