@@ -8,6 +8,7 @@
 //! | [`files`] | image files: one, a folder sorted by name, or a list |
 //! | [`video`] | Motion-JPEG AVI and raw MJPEG files |
 //! | [`decode`] | YUYV/UYVY/GREY and luma-only JPEG decoding into reused buffers |
+//! | [`jpeg`] | the luma-only baseline JPEG decoder behind [`decode`], and its errors |
 //! | [`synthetic`] | a deterministic rendered scene for benchmarks and tests |
 //!
 //! Every source writes into a caller buffer that it grows only when a frame
@@ -18,7 +19,7 @@ pub mod camera;
 pub mod decode;
 mod error;
 pub mod files;
-mod jpeg;
+pub mod jpeg;
 pub mod synthetic;
 pub mod video;
 

@@ -1,6 +1,7 @@
 //! Frame decoding against fixtures made by OpenCV (`fixtures/capture/make.py`).
 
-use homing_capture::decode::{packed, Decoder, JpegError};
+use homing_capture::decode::{packed, Decoder};
+use homing_capture::jpeg::{JpegError, Scan, Unsupported};
 use homing_core::PixelFormat;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/capture/");
@@ -103,21 +104,34 @@ fn unsupported_and_damaged_jpegs_say_what_is_wrong() {
         b
     };
     let progressive = decoder.jpeg(&with(sof, &[0xFF, 0xC2]), &mut out);
-    assert!(
-        matches!(&progressive, Err(JpegError::Unsupported(e)) if e.contains("progressive")),
-        "{progressive:?}"
+    assert_eq!(
+        progressive,
+        Err(JpegError::Unsupported(Unsupported::Progressive))
+    );
+    assert_eq!(
+        progressive.unwrap_err().to_string(),
+        "JPEG: progressive, not supported"
     );
     let truncated = decoder.jpeg(&good[..good.len() / 2], &mut out);
     assert!(
-        matches!(truncated, Err(JpegError::Corrupt(_))),
+        matches!(truncated, Err(JpegError::Truncated { rows: 0, of: 3 })),
         "{truncated:?}"
+    );
+    assert_eq!(
+        truncated.unwrap_err().to_string(),
+        "JPEG: data ends after 0 of 3 MCU rows"
+    );
+    let sos = good.windows(2).position(|m| m == [0xFF, 0xDA]).unwrap();
+    assert_eq!(
+        decoder.jpeg(&with(sos + 4, &[9]), &mut out),
+        Err(JpegError::BadScan(Scan::Components(9)))
     );
     let mut err = |b: &[u8]| decoder.jpeg(b, &mut out).unwrap_err().to_string();
     // A header claiming 60000x60000 is refused before any allocation.
     let huge = err(&with(sof + 5, &[0xEA, 0x60, 0xEA, 0x60]));
     assert!(huge.contains("60000x60000"), "{huge}");
-    let sos = good.windows(2).position(|m| m == [0xFF, 0xDA]).unwrap();
     assert!(err(&with(sos + 4, &[9])).contains("scan of 9 components"));
+
     let rst = good.windows(2).position(|m| m == [0xFF, 0xD0]).unwrap();
     assert!(err(&with(rst, &[0xFF, 0xD3])).contains("restart"));
 }

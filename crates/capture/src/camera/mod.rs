@@ -242,7 +242,7 @@ impl<D: Device> Camera<D> {
             b"YUYV" => PixelFormat::Yuyv,
             b"UYVY" => PixelFormat::Uyvy,
             b"MJPG" | b"JPEG" => {
-                let (jw, jh) = self.decoder.jpeg(data, buf)?;
+                let (jw, jh) = self.decoder.jpeg(data, buf).map_err(|e| e.to_string())?;
                 if (jw, jh) != (w, h) {
                     return Err(format!("JPEG is {jw}x{jh}, the stream {w}x{h}"));
                 }
