@@ -8,9 +8,9 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use homing_capture::camera::{CameraConfig, Device, Filled, StreamFormat};
+use homing_capture::camera::{CameraConfig, Driver, Filled, FourCc, Placement, StreamFormat};
 use homing_capture::synthetic::Scene;
-use homing_capture::{Camera, CaptureError, FrameSource};
+use homing_capture::{Camera, FrameSource};
 use homing_core::{Config, Detector, Frame, FrameMut, Steer, Target};
 
 /// The system allocator, counting every allocation.
@@ -104,7 +104,7 @@ fn the_detector_and_steering_allocate_nothing_per_frame() {
 
 const BUFFERS: usize = 4;
 
-/// A driver that fills the buffers round-robin, one new frame per wait, with
+/// A driver that fills the buffers round-robin, one new frame per poll, with
 /// all its memory allocated up front.
 struct Steady {
     path: PathBuf,
@@ -146,23 +146,53 @@ impl Steady {
     }
 }
 
-impl Device for Steady {
+impl Driver for Steady {
+    type Map = usize;
+
     fn path(&self) -> &Path {
         &self.path
     }
 
-    fn start(&mut self, _: &CameraConfig) -> Result<StreamFormat, CaptureError> {
-        self.driver_owns = [true; BUFFERS];
+    fn open(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+
+    fn close(&mut self) {}
+
+    fn formats(&mut self) -> io::Result<Vec<FourCc>> {
+        Ok(vec![self.format.fourcc])
+    }
+
+    fn set_format(&mut self, _: FourCc, _: u32, _: u32) -> io::Result<StreamFormat> {
         Ok(self.format)
     }
 
-    fn stop(&mut self) {
-        self.driver_owns = [false; BUFFERS];
+    fn set_rate(&mut self, _: u32) -> io::Result<Option<f32>> {
+        Ok(self.format.fps)
     }
 
-    fn wait(&mut self, _: Duration) -> io::Result<bool> {
-        self.pending = true;
-        Ok(true)
+    fn request_buffers(&mut self, _: u32) -> io::Result<u32> {
+        Ok(BUFFERS as u32)
+    }
+
+    fn query_buffer(&mut self, index: u32) -> io::Result<Placement> {
+        Ok(Placement {
+            offset: index,
+            length: self.buffers[index as usize].len() as u32,
+        })
+    }
+
+    fn map(&mut self, placement: Placement) -> io::Result<usize> {
+        Ok(placement.offset as usize)
+    }
+
+    unsafe fn bytes<'a>(&'a self, map: &'a usize) -> &'a [u8] {
+        &self.buffers[*map]
+    }
+
+    fn queue(&mut self, index: u32) -> io::Result<()> {
+        self.driver_owns[index as usize] = true;
+        Ok(())
     }
 
     fn dequeue(&mut self) -> io::Result<Option<Filled>> {
@@ -182,13 +212,18 @@ impl Device for Steady {
         }))
     }
 
-    fn buffer(&self, index: usize) -> &[u8] {
-        &self.buffers[index]
+    fn stream_on(&mut self) -> io::Result<()> {
+        Ok(())
     }
 
-    fn queue(&mut self, index: usize) -> io::Result<()> {
-        self.driver_owns[index] = true;
+    fn stream_off(&mut self) -> io::Result<()> {
+        self.driver_owns = [false; BUFFERS];
         Ok(())
+    }
+
+    fn poll(&mut self, _: Duration) -> io::Result<bool> {
+        self.pending = true;
+        Ok(true)
     }
 }
 
@@ -221,7 +256,7 @@ fn camera_frames_allocate_nothing() {
     ] {
         let name = String::from_utf8_lossy(&fourcc).into_owned();
         let device = Steady::new(fourcc, 640, 480, stride, frame);
-        let mut camera = Camera::with_device(device, CameraConfig::default()).unwrap();
+        let mut camera = Camera::with_driver(device, CameraConfig::default()).unwrap();
         let mut frame = Vec::new();
         // The first frame grows the caller's buffer.
         camera.next_frame(&mut frame).unwrap();

@@ -3,8 +3,7 @@
 //! Packed YUYV/UYVY/GREY take the luma bytes (core's [`to_gray`], honouring
 //! the row stride); JPEG decodes the luma plane only (see [`crate::jpeg`]).
 
-use crate::jpeg::Jpeg;
-pub use crate::jpeg::JpegError;
+use crate::jpeg::{Jpeg, JpegError};
 use homing_core::{to_gray, FrameMut, PackedFrame, PixelFormat};
 
 /// Reusable decoding state: after the first frame of a size, nothing allocates.
@@ -32,7 +31,8 @@ impl Decoder {
     }
 }
 
-/// Converts one packed `format` frame (rows `stride` bytes apart) to gray in `out[..w*h]`.
+/// Converts one packed `format` frame (rows `stride` bytes apart) to gray in
+/// `out[..w*h]`; core's error says what does not fit (size, stride, buffer).
 pub fn packed(
     bytes: &[u8],
     width: usize,
@@ -40,10 +40,9 @@ pub fn packed(
     stride: usize,
     format: PixelFormat,
     out: &mut Vec<u8>,
-) -> Result<(), String> {
-    let src = PackedFrame::new(bytes, width, height, stride, format).map_err(|e| e.to_string())?;
+) -> Result<(), homing_core::Error> {
+    let src = PackedFrame::new(bytes, width, height, stride, format)?;
     fit(out, width * height);
-    let mut dst =
-        FrameMut::packed(&mut out[..width * height], width, height).map_err(|e| e.to_string())?;
-    to_gray(&src, &mut dst).map_err(|e| e.to_string())
+    let mut dst = FrameMut::packed(&mut out[..width * height], width, height)?;
+    to_gray(&src, &mut dst)
 }

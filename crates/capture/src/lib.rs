@@ -4,8 +4,9 @@
 //!
 //! | module | what it does |
 //! |---|---|
+//! | [`open`] | which source a name means (camera, video, image files), opened |
 //! | [`camera`] | a V4L2 camera: latest frame, bounded waits, reconnect |
-//! | [`files`] | image files: one, a folder sorted by name, or a list |
+//! | [`files`] | image files: a source (one, a folder sorted by name, a list), read as gray, written as PGM |
 //! | [`video`] | Motion-JPEG AVI and raw MJPEG files |
 //! | [`decode`] | YUYV/UYVY/GREY and luma-only JPEG decoding into reused buffers |
 //! | [`jpeg`] | the luma-only baseline JPEG decoder behind [`decode`], and its errors |
@@ -14,20 +15,27 @@
 //! Every source writes into a caller buffer that it grows only when a frame
 //! is larger than any before, so a loop over frames of one size allocates
 //! nothing in steady state (the `image`-crate path of [`files`] excepted).
+//!
+//! Every error says what a loop can do about it: [`CaptureError::kind`] is
+//! skip the frame, retry (the source recovers by itself), end, or fatal.
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod camera;
 pub mod decode;
 mod error;
 pub mod files;
 pub mod jpeg;
+mod source;
 pub mod synthetic;
 pub mod video;
 
 use std::time::Duration;
 
 pub use camera::{Camera, CameraConfig};
-pub use error::CaptureError;
+pub use error::{Call, CaptureError, Corruption, ErrorKind};
 pub use files::Files;
+pub use source::{open, Source, VIDEO_EXTENSIONS};
 pub use video::Video;
 
 /// What [`FrameSource::next_frame`] wrote.

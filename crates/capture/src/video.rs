@@ -9,7 +9,89 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::decode::Decoder;
+use crate::error::Corruption;
 use crate::{CaptureError, FrameInfo, FrameSource};
+
+/// What is wrong with a video file's container.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum VideoError {
+    /// A chunk, list or `avih` header is cut short.
+    Header(Header),
+    /// A chunk to skip is longer than what the file has left.
+    Chunk {
+        /// Bytes the chunk claims.
+        needed: u64,
+        /// Bytes the file had.
+        got: u64,
+    },
+    /// A frame chunk is longer than what the file has left.
+    Frame {
+        /// Bytes the chunk claims.
+        needed: u64,
+        /// Bytes the file had.
+        got: u64,
+    },
+    /// A raw stream's next frame does not start with SOI (FF D8).
+    NoStart([u8; 2]),
+    /// A byte where a JPEG marker should be.
+    Marker(u8),
+    /// A JPEG segment length below 2.
+    SegmentLength(u16),
+    /// The file ends inside a JPEG.
+    Truncated,
+}
+
+/// An AVI header that can be cut short.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Header {
+    /// A chunk's id and size.
+    Chunk,
+    /// A list's form type.
+    List,
+    /// The main AVI header.
+    Avih,
+}
+
+impl std::fmt::Display for VideoError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VideoError::Header(Header::Chunk) => f.write_str("truncated chunk header"),
+            VideoError::Header(Header::List) => f.write_str("truncated list header"),
+            VideoError::Header(Header::Avih) => f.write_str("truncated avih"),
+            VideoError::Chunk { needed, got } => write!(
+                f,
+                "truncated: a chunk needs {needed} bytes, the file has {got}"
+            ),
+            VideoError::Frame { needed, got } => write!(
+                f,
+                "truncated: the frame chunk needs {needed} bytes, the file has {got}"
+            ),
+            VideoError::NoStart([a, b]) => {
+                write!(f, "expected a JPEG start (FF D8), found {a:02X} {b:02X}")
+            }
+            VideoError::Marker(b) => write!(f, "bad JPEG marker byte {b:02X}"),
+            VideoError::SegmentLength(len) => write!(f, "bad JPEG segment length {len}"),
+            VideoError::Truncated => f.write_str("truncated JPEG at the end of the file"),
+        }
+    }
+}
+
+impl std::error::Error for VideoError {}
+
+/// Why reading a frame's bytes failed.
+enum Fault {
+    /// The file could not be read.
+    Io(std::io::Error),
+    /// The container is damaged.
+    Damaged(VideoError),
+}
+
+impl From<VideoError> for Fault {
+    fn from(e: VideoError) -> Self {
+        Fault::Damaged(e)
+    }
+}
 
 /// How the file holds its frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,9 +124,8 @@ impl Video {
         } else if head.starts_with(&[0xFF, 0xD8]) {
             Container::Raw
         } else {
-            return Err(CaptureError::Unsupported {
+            return Err(CaptureError::NotVideo {
                 path: path.to_path_buf(),
-                reason: "neither an AVI (RIFF ... AVI) nor a raw MJPEG stream (FF D8 ...)".into(),
             });
         };
         Ok(Video {
@@ -59,7 +140,7 @@ impl Video {
     }
 
     /// The next frame's JPEG bytes into `self.jpeg`; false at the end of the file.
-    fn read_frame(&mut self) -> Result<bool, String> {
+    fn read_frame(&mut self) -> Result<bool, Fault> {
         self.jpeg.clear();
         match self.container {
             Container::Raw => read_raw_jpeg(&mut self.reader, &mut self.jpeg),
@@ -73,12 +154,16 @@ impl Video {
 impl FrameSource for Video {
     fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
         let sequence = self.sequence;
-        let corrupt = |path: &Path, reason: String| CaptureError::Corrupt {
-            source: format!("{} frame {sequence}", path.display()),
-            reason,
+        let corrupt = |path: &Path, cause| CaptureError::Corrupt {
+            path: path.to_path_buf(),
+            frame: Some(sequence),
+            cause,
         };
-        if !self.read_frame().map_err(|r| corrupt(&self.path, r))? {
-            return Err(CaptureError::End);
+        match self.read_frame() {
+            Ok(true) => {}
+            Ok(false) => return Err(CaptureError::End),
+            Err(Fault::Damaged(e)) => return Err(corrupt(&self.path, Corruption::Video(e))),
+            Err(Fault::Io(e)) => return Err(CaptureError::io(&self.path, e)),
         }
         self.sequence += 1;
         let timestamp = match self.container {
@@ -88,7 +173,7 @@ impl FrameSource for Video {
         let (width, height) = self
             .decoder
             .jpeg(&self.jpeg, buf)
-            .map_err(|r| corrupt(&self.path, r.to_string()))?;
+            .map_err(|e| corrupt(&self.path, Corruption::Jpeg(e)))?;
         Ok(FrameInfo {
             sequence,
             timestamp,
@@ -105,12 +190,14 @@ fn read_u32(r: &mut impl Read) -> std::io::Result<u32> {
     Ok(u32::from_le_bytes(b))
 }
 
-fn skip(r: &mut impl Read, n: u64) -> Result<(), String> {
-    let skipped = std::io::copy(&mut r.take(n), &mut std::io::sink()).map_err(|e| e.to_string())?;
+fn skip(r: &mut impl Read, n: u64) -> Result<(), Fault> {
+    let skipped = std::io::copy(&mut r.take(n), &mut std::io::sink()).map_err(Fault::Io)?;
     if skipped < n {
-        return Err(format!(
-            "truncated: a chunk needs {n} bytes, the file has {skipped}"
-        ));
+        return Err(VideoError::Chunk {
+            needed: n,
+            got: skipped,
+        }
+        .into());
     }
     Ok(())
 }
@@ -122,26 +209,26 @@ fn read_avi_frame(
     r: &mut impl Read,
     out: &mut Vec<u8>,
     period: &mut Option<Duration>,
-) -> Result<bool, String> {
+) -> Result<bool, Fault> {
     loop {
         let mut id = [0u8; 4];
         match r.read_exact(&mut id) {
             Ok(()) => {}
             Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(false),
-            Err(e) => return Err(e.to_string()),
+            Err(e) => return Err(Fault::Io(e)),
         }
-        let size = read_u32(r).map_err(|_| "truncated chunk header".to_string())? as u64;
+        let size = read_u32(r).map_err(|_| VideoError::Header(Header::Chunk))? as u64;
         match &id {
             b"RIFF" | b"LIST" => {
                 let mut form = [0u8; 4];
                 r.read_exact(&mut form)
-                    .map_err(|_| "truncated list header".to_string())?;
+                    .map_err(|_| VideoError::Header(Header::List))?;
                 if !matches!(&form, b"AVI " | b"AVIX" | b"movi" | b"rec " | b"hdrl") {
                     skip(r, size.saturating_sub(4) + (size & 1))?;
                 }
             }
             b"avih" => {
-                let us = read_u32(r).map_err(|_| "truncated avih".to_string())?;
+                let us = read_u32(r).map_err(|_| VideoError::Header(Header::Avih))?;
                 *period = (us > 0).then(|| Duration::from_micros(us as u64));
                 skip(r, size.saturating_sub(4) + (size & 1))?;
             }
@@ -153,13 +240,15 @@ fn read_avi_frame(
                         Ok(0) => break,
                         Ok(n) => got += n,
                         Err(e) if e.kind() == ErrorKind::Interrupted => {}
-                        Err(e) => return Err(e.to_string()),
+                        Err(e) => return Err(Fault::Io(e)),
                     }
                 }
                 if got < out.len() {
-                    return Err(format!(
-                        "truncated: the frame chunk needs {size} bytes, the file has {got}"
-                    ));
+                    return Err(VideoError::Frame {
+                        needed: size,
+                        got: got as u64,
+                    }
+                    .into());
                 }
                 if size & 1 == 1 {
                     let _ = skip(r, 1);
@@ -172,25 +261,21 @@ fn read_avi_frame(
 }
 
 /// Reads one JPEG (SOI to EOI) from a stream of concatenated JPEGs into `out`.
-fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, String> {
+fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, Fault> {
     let mut byte = [0u8; 1];
     // Between frames: end of file, or the next SOI.
     let mut soi = [0u8; 2];
     match r.read_exact(&mut soi) {
         Ok(()) => {}
         Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(false),
-        Err(e) => return Err(e.to_string()),
+        Err(e) => return Err(Fault::Io(e)),
     }
     if soi != [0xFF, 0xD8] {
-        return Err(format!(
-            "expected a JPEG start (FF D8), found {:02X} {:02X}",
-            soi[0], soi[1]
-        ));
+        return Err(VideoError::NoStart(soi).into());
     }
     out.extend_from_slice(&soi);
-    let truncated = || "truncated JPEG at the end of the file".to_string();
-    let mut next = |out: &mut Vec<u8>| -> Result<u8, String> {
-        r.read_exact(&mut byte).map_err(|_| truncated())?;
+    let mut next = |out: &mut Vec<u8>| -> Result<u8, Fault> {
+        r.read_exact(&mut byte).map_err(|_| VideoError::Truncated)?;
         out.push(byte[0]);
         Ok(byte[0])
     };
@@ -203,7 +288,7 @@ fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, String
             if in_scan {
                 continue;
             }
-            return Err(format!("bad JPEG marker byte {b:02X}"));
+            return Err(VideoError::Marker(b).into());
         }
         let mut marker = next(out)?;
         while marker == 0xFF {
@@ -216,9 +301,9 @@ fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, String
             _ => {
                 let hi = next(out)?;
                 let lo = next(out)?;
-                let len = u16::from_be_bytes([hi, lo]) as usize;
+                let len = u16::from_be_bytes([hi, lo]);
                 if len < 2 {
-                    return Err(format!("bad JPEG segment length {len}"));
+                    return Err(VideoError::SegmentLength(len).into());
                 }
                 for _ in 0..len - 2 {
                     next(out)?;

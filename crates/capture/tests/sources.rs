@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use homing_capture::{CaptureError, Files, FrameSource, Video};
+use homing_capture::camera::{parse_format, CameraConfig, FormatNameError};
+use homing_capture::files::{read_gray, write_pgm, Reader};
+use homing_capture::{CaptureError, ErrorKind, Files, FrameSource, Source, Video};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/capture/");
 
@@ -55,6 +57,7 @@ fn a_truncated_video_gives_its_whole_frames_then_a_corrupt_one() {
     let e = video.next_frame(&mut buf).unwrap_err();
     std::fs::remove_file(&path).unwrap();
     assert!(matches!(e, CaptureError::Corrupt { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Skip);
     assert!(e.to_string().contains("frame 4"), "{e}");
 }
 
@@ -94,6 +97,7 @@ fn a_folder_is_read_in_name_order_and_loops() {
     // truncated.jpg: this frame is corrupt; the source goes on (and loops).
     let e = files.next_frame(&mut buf).unwrap_err();
     assert!(matches!(e, CaptureError::Corrupt { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Skip);
     assert!(e.to_string().contains("truncated.jpg"), "{e}");
     let again = files.next_frame(&mut buf).unwrap();
     assert_eq!(again.sequence, first.sequence + 14);
@@ -111,13 +115,19 @@ fn a_list_ends_without_looping_and_missing_files_are_named() {
     files.next_frame(&mut buf).unwrap();
     let e = files.next_frame(&mut buf).unwrap_err();
     assert!(matches!(e, CaptureError::NotFound { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Fatal);
     assert!(e.to_string().contains("nope.png"), "{e}");
-    assert!(matches!(files.next_frame(&mut buf), Err(CaptureError::End)));
+    let end = files.next_frame(&mut buf).unwrap_err();
+    assert!(matches!(end, CaptureError::End), "{end}");
+    assert_eq!(end.kind(), ErrorKind::End);
     assert!(Files::open(Path::new("/no/such/folder"), false).is_err());
+    let e = Files::new(vec![], false).err().unwrap();
+    assert!(matches!(e, CaptureError::NoFiles), "{e}");
     let e = Video::open(Path::new(&format!("{DIR}frame.pgm")))
         .err()
         .unwrap();
-    assert!(matches!(e, CaptureError::Unsupported { .. }), "{e}");
+    assert!(matches!(e, CaptureError::NotVideo { .. }), "{e}");
+    assert!(e.to_string().contains("neither an AVI"), "{e}");
 }
 
 #[test]
@@ -139,4 +149,141 @@ fn a_progressive_jpeg_file_is_read_through_the_image_crate() {
     let mean = diff.iter().map(|&d| f64::from(d)).sum::<f64>() / diff.len() as f64;
     let worst = diff.iter().max().copied().unwrap_or(0);
     assert!(mean < 1.0 && worst <= 12, "mean {mean}, worst {worst}");
+}
+
+/// Every image fixture: PNG, JPEG (all layouts), PGM.
+fn image_fixtures() -> Vec<PathBuf> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures");
+    let mut paths: Vec<PathBuf> = [
+        root.to_string(),
+        format!("{root}/capture"),
+        format!("{root}/capture/layouts"),
+    ]
+    .iter()
+    .flat_map(|dir| std::fs::read_dir(dir).unwrap())
+    .map(|e| e.unwrap().path())
+    .filter(|p| {
+        matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("png" | "jpg" | "pgm")
+        )
+    })
+    .collect();
+    paths.sort();
+    paths
+}
+
+#[test]
+fn the_gray_reader_and_the_file_source_agree_on_every_fixture() {
+    let paths = image_fixtures();
+    assert!(paths.len() >= 25, "{paths:?}");
+    let mut reader = Reader::new();
+    let mut reused = vec![7u8; 1 << 20];
+    for path in &paths {
+        let name = path.display();
+        let one = read_gray(path);
+        let mut files = Files::new(vec![path.clone()], false).unwrap();
+        let mut buf = Vec::new();
+        let framed = files.next_frame(&mut buf);
+        let again = reader.read(path, &mut reused);
+        if path.ends_with("truncated.jpg") {
+            // Cut short: an error everywhere, never a picture filled with gray.
+            for e in [
+                one.err().unwrap(),
+                framed.err().unwrap(),
+                again.err().unwrap(),
+            ] {
+                assert!(e.to_string().contains("data ends after"), "{name}: {e}");
+            }
+            continue;
+        }
+        let (pixels, w, h) = one.unwrap_or_else(|e| panic!("{e}"));
+        let info = framed.unwrap();
+        assert_eq!((info.width, info.height), (w, h), "{name}");
+        assert_eq!(pixels.len(), w * h, "{name}");
+        assert_eq!(buf[..w * h], pixels[..], "{name}");
+        assert_eq!(again.unwrap(), (w, h), "{name}");
+        assert_eq!(reused[..w * h], pixels[..], "{name}");
+    }
+}
+
+#[test]
+fn a_baseline_jpeg_file_reads_as_libjpeg_luma() {
+    for name in [
+        "frame",
+        "layouts/s422",
+        "layouts/s444",
+        "layouts/restart",
+        "layouts/gray",
+    ] {
+        let (pixels, _, _) = read_gray(Path::new(&format!("{DIR}{name}.jpg"))).unwrap();
+        assert_eq!(pixels, pgm(&format!("{name}.pgm")), "{name}");
+    }
+}
+
+#[test]
+fn pgm_files_are_binary_p5_with_the_header_every_reader_takes() {
+    let pixels: Vec<u8> = (0..=255).cycle().take(5 * 3).collect();
+    let mut out = Vec::new();
+    write_pgm(&mut out, 5, 3, &pixels).unwrap();
+    assert_eq!(&out[..11], b"P5\n5 3\n255\n");
+    assert_eq!(&out[11..], &pixels[..]);
+    // Read back through the `image` crate and our reader.
+    let path = std::env::temp_dir().join(format!("homing-p5-{}.pgm", std::process::id()));
+    std::fs::write(&path, &out).unwrap();
+    let img = image::open(&path).unwrap().into_luma8();
+    assert_eq!((img.width(), img.height()), (5, 3));
+    assert_eq!(img.into_raw(), pixels);
+    assert_eq!(read_gray(&path).unwrap(), (pixels.clone(), 5, 3));
+    std::fs::remove_file(&path).unwrap();
+    // Too few pixels for the size: refused, nothing half written.
+    let mut out = Vec::new();
+    assert!(write_pgm(&mut out, 5, 4, &pixels).is_err());
+    assert!(out.is_empty());
+}
+
+#[test]
+fn a_name_opens_the_source_it_means() {
+    let config = CameraConfig::default();
+    let open = |spec: &str| homing_capture::open(spec, &config, false);
+    assert!(matches!(
+        open(&format!("{DIR}clip.avi")),
+        Ok(Source::Video(_))
+    ));
+    assert!(matches!(
+        open(&format!("{DIR}clip.mjpeg")),
+        Ok(Source::Video(_))
+    ));
+    assert!(matches!(
+        open(&format!("{DIR}frame.jpg")),
+        Ok(Source::Files(_))
+    ));
+    assert!(matches!(open(DIR), Ok(Source::Files(_))));
+    let e = open("/dev/video-none").err().unwrap();
+    assert!(matches!(e, CaptureError::NotFound { .. }), "{e}");
+    assert_eq!(e.kind(), ErrorKind::Fatal);
+    // A card name no camera has: not a missing file, and it says which there are.
+    let e = open("No Such Camera").err().unwrap();
+    assert!(matches!(e, CaptureError::NoCamera { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("no camera named \"No Such Camera\" (cameras here: "),
+        "{e}"
+    );
+    let e = open(&format!("{DIR}missing.png")).err().unwrap();
+    assert!(matches!(e, CaptureError::NotFound { .. }), "{e}");
+}
+
+#[test]
+fn format_names_parse_to_the_codes_homing_reads() {
+    assert_eq!(parse_format("YUYV"), Ok(*b"YUYV"));
+    assert_eq!(parse_format("MJPG"), Ok(*b"MJPG"));
+    let long = parse_format("YUYV2").unwrap_err();
+    assert_eq!(long, FormatNameError::Length("YUYV2".into()));
+    assert_eq!(long.to_string(), "YUYV2: a pixel format is 4 letters");
+    let other = parse_format("RGB3").unwrap_err();
+    assert_eq!(
+        other.to_string(),
+        "RGB3: homing reads GREY, YUYV, UYVY and MJPG"
+    );
 }

@@ -1,6 +1,6 @@
 //! `homing devices`: the V4L2 cameras and what each offers.
 
-use homing_capture::camera::list_devices;
+use homing_capture::camera::{list_devices, FrameSize};
 use serde_json::json;
 
 use crate::args::DevicesArgs;
@@ -21,7 +21,7 @@ pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
                     json!({
                         "fourcc": String::from_utf8_lossy(&f.fourcc),
                         "description": f.description,
-                        "sizes": f.sizes.iter().map(|(size, fps)| json!({"size": size, "fps": fps})).collect::<Vec<_>>(),
+                        "sizes": f.sizes.iter().map(|size| json!({"size": size.to_string(), "fps": rates(size)})).collect::<Vec<_>>(),
                     })
                 })
                 .collect();
@@ -47,14 +47,19 @@ pub fn run(a: &DevicesArgs) -> Result<(), CliError> {
                 String::from_utf8_lossy(&f.fourcc),
                 f.description
             );
-            for (size, fps) in &f.sizes {
-                if fps.is_empty() {
+            for size in &f.sizes {
+                if size.intervals().is_empty() {
                     say!("    {size}");
                 } else {
-                    say!("    {size} at {} fps", fps.join(", "));
+                    say!("    {size} at {} fps", rates(size).join(", "));
                 }
             }
         }
     }
     Ok(())
+}
+
+/// The frame rates of `size` as text: `"30"`, `"15-30"`.
+fn rates(size: &FrameSize) -> Vec<String> {
+    size.intervals().iter().map(ToString::to_string).collect()
 }

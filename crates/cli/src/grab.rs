@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use homing_capture::CaptureError;
+use homing_capture::{ErrorKind, FrameSource};
 use serde_json::json;
 
 use crate::args::GrabArgs;
@@ -23,18 +23,16 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
         let start = Instant::now();
         let info = match source.next_frame(&mut buf) {
             Ok(info) => info,
-            Err(CaptureError::End) => break,
-            Err(
-                e @ (CaptureError::Timeout { .. }
-                | CaptureError::Corrupt { .. }
-                | CaptureError::Disconnected { .. }
-                | CaptureError::NotFound { .. }),
-            ) => {
-                eprintln!("homing: {e}");
-                failed += 1;
-                continue;
-            }
-            Err(e) => return Err(CliError::Runtime(e.to_string())),
+            Err(e) => match e.kind() {
+                ErrorKind::End => break,
+                // Retry: the source waits with backoff itself before trying again.
+                ErrorKind::Skip | ErrorKind::Retry => {
+                    eprintln!("homing: {e}");
+                    failed += 1;
+                    continue;
+                }
+                _ => return Err(CliError::Runtime(e.to_string())),
+            },
         };
         let us = start.elapsed().as_secs_f64() * 1e6;
         got += 1;

@@ -1,7 +1,9 @@
 //! Reading images and masks from files into owned gray buffers, and writing gray images.
 
 use crate::error::CliError;
+use homing_capture::files::{read_gray, write_pgm};
 use homing_core::median::check_kernel;
+use std::io::Write;
 use std::path::Path;
 
 /// A packed 8-bit gray image read from a file.
@@ -11,39 +13,10 @@ pub struct GrayImage {
     pub data: Vec<u8>,
 }
 
-/// Reads any image the `image` crate decodes (PNG, JPEG, PGM/PPM, BMP) as gray.
-///
-/// Colour images are converted with the BT.601 weights of `homing_core::to_gray`.
+/// Reads an image file (PNG, JPEG, PGM/PPM, BMP) as gray, the way every
+/// command and `grab` read it (`homing_capture::files::read_gray`).
 pub fn gray(path: &Path) -> Result<GrayImage, CliError> {
-    let img = image::ImageReader::open(path)
-        .map_err(|e| CliError::Runtime(format!("{}: cannot open: {e}", path.display())))?
-        .with_guessed_format()
-        .map_err(|e| CliError::Runtime(format!("{}: cannot read: {e}", path.display())))?
-        .decode()
-        .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
-    let (width, height) = (img.width() as usize, img.height() as usize);
-    if width == 0 || height == 0 {
-        return Err(CliError::Runtime(format!(
-            "{}: image has no pixels",
-            path.display()
-        )));
-    }
-    let data = match img {
-        image::DynamicImage::ImageLuma8(g) => g.into_raw(),
-        other => {
-            let mut data = Vec::new();
-            homing_capture::decode::packed(
-                other.into_rgb8().as_raw(),
-                width,
-                height,
-                3 * width,
-                homing_core::PixelFormat::Rgb24,
-                &mut data,
-            )
-            .map_err(|e| CliError::Runtime(format!("{}: {e}", path.display())))?;
-            data
-        }
-    };
+    let (data, width, height) = read_gray(path).map_err(|e| CliError::Runtime(e.to_string()))?;
     Ok(GrayImage {
         width,
         height,
@@ -79,8 +52,23 @@ pub fn window(s: &str) -> Result<(usize, usize), CliError> {
     Ok((w, h))
 }
 
-/// Writes `width`×`height` packed gray bytes to `path`, in the format its extension names.
+/// Writes `width`×`height` packed gray bytes to `path`, in the format its
+/// extension names; `.pgm` is binary PGM (P5), which every PGM reader takes.
 pub fn save_gray(path: &Path, width: usize, height: usize, data: &[u8]) -> Result<(), CliError> {
+    let cannot = |e: &dyn std::fmt::Display| {
+        CliError::Runtime(format!("{}: cannot write: {e}", path.display()))
+    };
+    let is_pgm = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("pgm"));
+    if is_pgm {
+        let mut out = std::fs::File::create(path)
+            .map(std::io::BufWriter::new)
+            .map_err(|e| cannot(&e))?;
+        return write_pgm(&mut out, width, height, data)
+            .and_then(|()| out.flush())
+            .map_err(|e| cannot(&e));
+    }
     image::ImageBuffer::<image::Luma<u8>, _>::from_raw(width as u32, height as u32, data)
         .ok_or_else(|| {
             CliError::Runtime(format!(
@@ -90,5 +78,5 @@ pub fn save_gray(path: &Path, width: usize, height: usize, data: &[u8]) -> Resul
             ))
         })?
         .save(path)
-        .map_err(|e| CliError::Runtime(format!("{}: cannot write: {e}", path.display())))
+        .map_err(|e| cannot(&e))
 }

@@ -249,3 +249,5 @@ impl fmt::Display for Data {
         }
     }
 }
+
+impl std::error::Error for JpegError {}

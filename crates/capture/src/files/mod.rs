@@ -1,17 +1,21 @@
-//! Image files as a frame source: one file, a folder (sorted by name) or a list.
+//! Image files: as a frame source (one file, a folder sorted by name, or a
+//! list), read as gray one at a time ([`Reader`], [`read_gray`]), and gray
+//! images written as PGM ([`write_pgm`]).
 //!
 //! JPEG files decode their luma plane directly, like camera MJPEG frames;
 //! other formats (PNG, PGM/PPM, BMP) go through the `image` crate and core's
 //! BT.601 conversion, which allocates per frame (files are for replay and
 //! tests, not the robot's hot loop).
 
-use std::io::Read;
+mod pgm;
+mod read;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use homing_core::PixelFormat;
+pub use pgm::write_pgm;
+pub use read::{read_gray, Reader};
 
-use crate::decode::{packed, Decoder, JpegError};
 use crate::{CaptureError, FrameInfo, FrameSource};
 
 /// File extensions a folder source picks up (lower case).
@@ -24,17 +28,14 @@ pub struct Files {
     looping: bool,
     sequence: u64,
     start: Instant,
-    decoder: Decoder,
-    bytes: Vec<u8>,
+    reader: Reader,
 }
 
 impl Files {
     /// The files in `paths`, in that order (at least one).
     pub fn new(paths: Vec<PathBuf>, looping: bool) -> Result<Self, CaptureError> {
         if paths.is_empty() {
-            return Err(CaptureError::NotFound {
-                path: PathBuf::from("(no files given)"),
-            });
+            return Err(CaptureError::NoFiles);
         }
         Ok(Files {
             paths,
@@ -42,8 +43,7 @@ impl Files {
             looping,
             sequence: 0,
             start: Instant::now(),
-            decoder: Decoder::new(),
-            bytes: Vec::new(),
+            reader: Reader::new(),
         })
     }
 
@@ -60,9 +60,8 @@ impl Files {
             .collect();
         paths.sort();
         if paths.is_empty() {
-            return Err(CaptureError::Unsupported {
+            return Err(CaptureError::EmptyFolder {
                 path: path.to_path_buf(),
-                reason: format!("the folder holds no {} files", IMAGE_EXTENSIONS.join("/")),
             });
         }
         Files::new(paths, looping)
@@ -94,17 +93,7 @@ impl FrameSource for Files {
         self.sequence += 1;
         let timestamp = self.start.elapsed();
 
-        self.bytes.clear();
-        std::fs::File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut self.bytes))
-            .map_err(|e| CaptureError::io(path, e))?;
-        let (width, height) =
-            decode_image(&mut self.decoder, &self.bytes, buf).map_err(|reason| {
-                CaptureError::Corrupt {
-                    source: path.display().to_string(),
-                    reason,
-                }
-            })?;
+        let (width, height) = self.reader.read(path, buf)?;
         Ok(FrameInfo {
             sequence,
             timestamp,
@@ -113,46 +102,4 @@ impl FrameSource for Files {
             height,
         })
     }
-}
-
-/// Decodes an image file's bytes to gray in `out`: a baseline JPEG's luma
-/// directly, anything else (a progressive or CMYK JPEG included) through the
-/// `image` crate and core's BT.601 conversion. Returns (w, h).
-pub fn decode_image(
-    decoder: &mut Decoder,
-    bytes: &[u8],
-    out: &mut Vec<u8>,
-) -> Result<(usize, usize), String> {
-    if bytes.starts_with(&[0xFF, 0xD8]) {
-        match decoder.jpeg(bytes, out) {
-            Ok(size) => return Ok(size),
-            // A kind the camera decoder leaves out: the `image` crate may read it.
-            Err(JpegError::Unsupported(_)) => {}
-            Err(corrupt) => return Err(corrupt.to_string()),
-        }
-    }
-    gray(
-        image::load_from_memory(bytes).map_err(|e| e.to_string())?,
-        out,
-    )
-}
-
-/// Converts a decoded image to gray in `out`; returns (w, h).
-fn gray(img: image::DynamicImage, out: &mut Vec<u8>) -> Result<(usize, usize), String> {
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    if w == 0 || h == 0 {
-        return Err("the image has no pixels".into());
-    }
-    match img {
-        image::DynamicImage::ImageLuma8(g) => packed(g.as_raw(), w, h, w, PixelFormat::Gray8, out)?,
-        other => packed(
-            other.into_rgb8().as_raw(),
-            w,
-            h,
-            3 * w,
-            PixelFormat::Rgb24,
-            out,
-        )?,
-    }
-    Ok((w, h))
 }

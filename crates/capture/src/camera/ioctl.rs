@@ -1,0 +1,159 @@
+//! The V4L2 ioctls homing calls itself, one safe function per request, each
+//! with the argument struct the kernel expects for it: a request can only be
+//! issued through its [`Request`] impl, so it cannot meet the wrong struct.
+//! (Format negotiation goes through the `v4l` crate's own safe wrappers.)
+#![allow(unsafe_code)]
+
+use std::ffi::{c_int, c_void};
+use std::io;
+use std::time::Duration;
+
+use v4l::v4l2::vidioc;
+use v4l::v4l_sys::{v4l2_buffer, v4l2_requestbuffers};
+
+use super::driver::{Filled, Placement};
+
+const CAPTURE: u32 = 1; // V4L2_BUF_TYPE_VIDEO_CAPTURE
+const MMAP: u32 = 1; // V4L2_MEMORY_MMAP
+const FLAG_ERROR: u32 = 0x40; // V4L2_BUF_FLAG_ERROR
+
+/// An ioctl request and the one argument type its kernel handler reads and writes.
+///
+/// # Safety
+/// `Arg` must be the struct the kernel's handler for `CODE` expects (its size
+/// is encoded in the code, and the kernel reads and writes that many bytes).
+unsafe trait Request {
+    /// The request code.
+    const CODE: vidioc::_IOC_TYPE;
+    /// Its argument.
+    type Arg;
+}
+
+/// VIDIOC_REQBUFS.
+enum RequestBuffers {}
+/// VIDIOC_QUERYBUF.
+enum QueryBuffer {}
+/// VIDIOC_QBUF.
+enum Queue {}
+/// VIDIOC_DQBUF.
+enum Dequeue {}
+/// VIDIOC_STREAMON.
+enum StreamOn {}
+/// VIDIOC_STREAMOFF.
+enum StreamOff {}
+
+// SAFETY (each impl below): the argument types are those of the kernel's
+// videodev2.h for these requests, as the `v4l` crate's bindgen generated them.
+unsafe impl Request for RequestBuffers {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_REQBUFS;
+    type Arg = v4l2_requestbuffers;
+}
+// SAFETY: see above.
+unsafe impl Request for QueryBuffer {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_QUERYBUF;
+    type Arg = v4l2_buffer;
+}
+// SAFETY: see above.
+unsafe impl Request for Queue {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_QBUF;
+    type Arg = v4l2_buffer;
+}
+// SAFETY: see above.
+unsafe impl Request for Dequeue {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_DQBUF;
+    type Arg = v4l2_buffer;
+}
+// SAFETY: see above (the buffer type, an int).
+unsafe impl Request for StreamOn {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_STREAMON;
+    type Arg = c_int;
+}
+// SAFETY: see above (the buffer type, an int).
+unsafe impl Request for StreamOff {
+    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_STREAMOFF;
+    type Arg = c_int;
+}
+
+/// Issues request `R` on `device` with `arg`.
+fn ioctl<R: Request>(device: &v4l::Device, arg: &mut R::Arg) -> io::Result<()> {
+    // SAFETY: `arg` is a live, exclusively borrowed `R::Arg`, the type the
+    // kernel expects for `R::CODE` (the `Request` impl's contract), so it reads
+    // and writes only within it; `device` keeps the descriptor open.
+    unsafe {
+        v4l::v4l2::ioctl(
+            device.handle().fd(),
+            R::CODE,
+            arg as *mut R::Arg as *mut c_void,
+        )
+    }
+}
+
+/// An all-zero `v4l2_buffer` for the capture queue with mmap memory.
+fn buffer(index: u32) -> v4l2_buffer {
+    // SAFETY: v4l2_buffer is a plain C struct of integers, a timeval and unions
+    // of integers and pointers; all-zero bytes are a valid value of each.
+    let mut b: v4l2_buffer = unsafe { std::mem::zeroed() };
+    b.index = index;
+    b.type_ = CAPTURE;
+    b.memory = MMAP;
+    b
+}
+
+/// VIDIOC_REQBUFS: asks for `count` mmap capture buffers; how many were granted.
+pub(super) fn request_buffers(device: &v4l::Device, count: u32) -> io::Result<u32> {
+    // SAFETY: v4l2_requestbuffers is a plain C struct of integers.
+    let mut req: v4l2_requestbuffers = unsafe { std::mem::zeroed() };
+    req.count = count;
+    req.type_ = CAPTURE;
+    req.memory = MMAP;
+    ioctl::<RequestBuffers>(device, &mut req)?;
+    Ok(req.count)
+}
+
+/// VIDIOC_QUERYBUF: where buffer `index` is, to map it.
+pub(super) fn query_buffer(device: &v4l::Device, index: u32) -> io::Result<Placement> {
+    let mut desc = buffer(index);
+    ioctl::<QueryBuffer>(device, &mut desc)?;
+    // SAFETY: for mmap memory the kernel fills the `offset` member of the union.
+    let offset = unsafe { desc.m.offset };
+    Ok(Placement {
+        offset,
+        length: desc.length,
+    })
+}
+
+/// VIDIOC_QBUF: gives buffer `index` to the driver.
+pub(super) fn queue(device: &v4l::Device, index: u32) -> io::Result<()> {
+    ioctl::<Queue>(device, &mut buffer(index))
+}
+
+/// VIDIOC_DQBUF on a non-blocking descriptor: a filled buffer, `None` if there is none yet.
+pub(super) fn dequeue(device: &v4l::Device) -> io::Result<Option<Filled>> {
+    let mut desc = buffer(0);
+    match ioctl::<Dequeue>(device, &mut desc) {
+        Ok(()) => {}
+        Err(e) if e.raw_os_error() == Some(libc::EAGAIN) => return Ok(None),
+        Err(e) => return Err(e),
+    }
+    let t = desc.timestamp;
+    Ok(Some(Filled {
+        index: desc.index as usize,
+        bytesused: desc.bytesused as usize,
+        sequence: desc.sequence,
+        timestamp: Duration::new(
+            t.tv_sec.max(0) as u64,
+            (t.tv_usec.clamp(0, 999_999) as u32) * 1000,
+        ),
+        error: desc.flags & FLAG_ERROR != 0,
+    }))
+}
+
+/// VIDIOC_STREAMON on the capture queue.
+pub(super) fn stream_on(device: &v4l::Device) -> io::Result<()> {
+    ioctl::<StreamOn>(device, &mut (CAPTURE as c_int))
+}
+
+/// VIDIOC_STREAMOFF on the capture queue.
+pub(super) fn stream_off(device: &v4l::Device) -> io::Result<()> {
+    ioctl::<StreamOff>(device, &mut (CAPTURE as c_int))
+}
