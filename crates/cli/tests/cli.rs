@@ -316,8 +316,12 @@ fn grab_reads_a_video_and_saves_its_frames() {
         assert!((l["timestamp_s"].as_f64().unwrap() - 0.1 * i as f64).abs() < 1e-9);
     }
     let saved = image::open(dir.join("frame-000004.pgm")).unwrap();
+    // Binary PGM (P5), not the PAM (P7) that Pillow and others refuse.
+    let bytes = std::fs::read(dir.join("frame-000004.pgm")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!((saved.width(), saved.height()), (64, 48));
+    assert_eq!(&bytes[..13], b"P5\n64 48\n255\n");
+    assert_eq!(bytes.len(), 13 + 64 * 48);
 }
 
 #[test]
@@ -371,4 +375,72 @@ fn a_closed_stdout_ends_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+}
+
+/// Every image fixture (PNG, JPEG with every layout, PGM), relative to the repository.
+fn image_fixtures() -> Vec<String> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let mut names: Vec<String> = ["fixtures", "fixtures/capture", "fixtures/capture/layouts"]
+        .iter()
+        .flat_map(|dir| {
+            std::fs::read_dir(format!("{root}/{dir}"))
+                .unwrap()
+                .map(move |e| format!("{dir}/{}", e.unwrap().file_name().to_string_lossy()))
+        })
+        .filter(|n| n.ends_with(".png") || n.ends_with(".jpg") || n.ends_with(".pgm"))
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn every_command_reads_every_fixture_to_the_same_gray() {
+    // `filter --median 1` writes the image as `detect`, `bench --input` and
+    // `detect --mask` read it (load::gray); `grab --out` writes it as the
+    // frame source read it. They must agree to the byte.
+    let dir = std::env::temp_dir().join(format!("homing-same-gray-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fixtures = image_fixtures();
+    assert!(fixtures.len() >= 25, "{fixtures:?}");
+    for name in &fixtures {
+        let filtered = dir.join("filtered.pgm");
+        let grabbed = dir.join("grabbed");
+        let out = filtered.to_str().unwrap();
+        let (code, _, err) = homing(&["filter", "--median", "1", name, out]);
+        let (grab_code, _, grab_err) = homing(&[
+            "grab",
+            name,
+            "--frames",
+            "1",
+            "--out",
+            grabbed.to_str().unwrap(),
+        ]);
+        if name.ends_with("truncated.jpg") {
+            // Cut short: an error in every command, not a picture filled with gray.
+            assert_eq!((code, grab_code), (1, 1), "{name}: {err} {grab_err}");
+            for args in [
+                vec!["detect", name.as_str()],
+                vec!["bench", "--input", name, "--reps", "1"],
+                vec!["detect", "--mask", name, "fixtures/target.png"],
+            ] {
+                let (code, _, e) = homing(&args);
+                assert_eq!(code, 1, "{args:?}: {e}");
+                assert!(
+                    e.contains("data ends after 1 of 3 MCU rows"),
+                    "{args:?}: {e}"
+                );
+            }
+            for e in [&err, &grab_err] {
+                assert!(e.contains("data ends after 1 of 3 MCU rows"), "{name}: {e}");
+            }
+            continue;
+        }
+        assert_eq!((code, grab_code), (0, 0), "{name}: {err} {grab_err}");
+        let a = std::fs::read(&filtered).unwrap();
+        let b = std::fs::read(grabbed.join("frame-000000.pgm")).unwrap();
+        assert!(a.starts_with(b"P5\n"), "{name}");
+        assert!(a == b, "{name}: filter and grab read it differently");
+        std::fs::remove_dir_all(&grabbed).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
