@@ -290,6 +290,21 @@ fn all_released_and_no_misuse(counts: &Counts) {
     assert_eq!(counts.bad_reads.get(), 0, "read a buffer the driver held");
 }
 
+/// Calls `next_frame` while it says the camera is disconnected (waiting out
+/// the backoff); the first other result, and how many calls said so.
+fn past_disconnected(
+    cam: &mut Camera<Fake>,
+    buf: &mut Vec<u8>,
+) -> (Result<homing_capture::FrameInfo, CaptureError>, u32) {
+    for errors in 0..100 {
+        match cam.next_frame(buf) {
+            Err(CaptureError::Disconnected { .. }) => {}
+            other => return (other, errors),
+        }
+    }
+    panic!("never reconnected");
+}
+
 #[test]
 fn the_newest_frame_wins_and_skipped_frames_are_counted() {
     let steps = vec![
@@ -364,15 +379,8 @@ fn unplugging_reports_disconnected_then_reconnects_with_backoff() {
     assert!(cam.format().is_none());
     // Two failed reopen attempts (the node is missing: still unplugged, not
     // a missing file), then the camera is back.
-    let mut errors = 0;
-    let info = loop {
-        match cam.next_frame(&mut buf) {
-            Ok(info) => break info,
-            Err(CaptureError::Disconnected { .. }) => errors += 1,
-            Err(e) => panic!("unexpected {e}"),
-        }
-        assert!(errors < 100, "never reconnected");
-    };
+    let (info, errors) = past_disconnected(&mut cam, &mut buf);
+    let info = info.unwrap();
     assert!(errors >= 2, "{errors}");
     assert_eq!(buf[0], 7);
     assert_eq!(info.dropped, 0);
@@ -467,12 +475,7 @@ fn a_mapping_failure_half_way_unmaps_what_was_mapped_and_says_so() {
     let mut buf = Vec::new();
     let e = cam.next_frame(&mut buf).unwrap_err();
     assert!(matches!(e, CaptureError::Disconnected { .. }), "{e}");
-    let e = loop {
-        match cam.next_frame(&mut buf) {
-            Err(CaptureError::Disconnected { .. }) => continue,
-            other => break other.err().unwrap(),
-        }
-    };
+    let e = past_disconnected(&mut cam, &mut buf).0.unwrap_err();
     assert!(matches!(e, CaptureError::Reopen { .. }), "{e}");
     assert_eq!(e.kind(), ErrorKind::Retry);
     assert!(
@@ -517,13 +520,7 @@ fn a_buffer_the_driver_refuses_back_is_reported_not_swallowed() {
         "{e}"
     );
     // The camera closed the stream; after the backoff it streams again.
-    let info = loop {
-        match cam.next_frame(&mut buf) {
-            Ok(info) => break info,
-            Err(CaptureError::Disconnected { .. }) => continue,
-            Err(e) => panic!("unexpected {e}"),
-        }
-    };
+    let info = past_disconnected(&mut cam, &mut buf).0.unwrap();
     assert_eq!(buf[0], 2);
     assert_eq!(info.dropped, 0);
     assert_eq!(counts.starts.get(), 2);

@@ -179,6 +179,7 @@ fn the_gray_reader_and_the_file_source_agree_on_every_fixture() {
     assert!(paths.len() >= 25, "{paths:?}");
     let mut reader = Reader::new();
     let mut reused = vec![7u8; 1 << 20];
+    let mut checked = 0;
     for path in &paths {
         let name = path.display();
         let one = read_gray(path);
@@ -204,21 +205,18 @@ fn the_gray_reader_and_the_file_source_agree_on_every_fixture() {
         assert_eq!(buf[..w * h], pixels[..], "{name}");
         assert_eq!(again.unwrap(), (w, h), "{name}");
         assert_eq!(reused[..w * h], pixels[..], "{name}");
+        // A baseline JPEG reads as its luma, exactly as libjpeg decodes it.
+        let libjpeg = path.with_extension("pgm");
+        if path.extension().is_some_and(|e| e == "jpg")
+            && libjpeg.exists()
+            && !name.to_string().contains("progressive")
+        {
+            checked += 1;
+            let want = image::open(&libjpeg).unwrap().into_luma8().into_raw();
+            assert_eq!(pixels, want, "{name}");
+        }
     }
-}
-
-#[test]
-fn a_baseline_jpeg_file_reads_as_libjpeg_luma() {
-    for name in [
-        "frame",
-        "layouts/s422",
-        "layouts/s444",
-        "layouts/restart",
-        "layouts/gray",
-    ] {
-        let (pixels, _, _) = read_gray(Path::new(&format!("{DIR}{name}.jpg"))).unwrap();
-        assert_eq!(pixels, pgm(&format!("{name}.pgm")), "{name}");
-    }
+    assert_eq!(checked, 5);
 }
 
 #[test]

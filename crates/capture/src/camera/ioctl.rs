@@ -29,50 +29,27 @@ unsafe trait Request {
     type Arg;
 }
 
-/// VIDIOC_REQBUFS.
-enum RequestBuffers {}
-/// VIDIOC_QUERYBUF.
-enum QueryBuffer {}
-/// VIDIOC_QBUF.
-enum Queue {}
-/// VIDIOC_DQBUF.
-enum Dequeue {}
-/// VIDIOC_STREAMON.
-enum StreamOn {}
-/// VIDIOC_STREAMOFF.
-enum StreamOff {}
+/// Declares a request type: its name, code and argument struct.
+macro_rules! request {
+    ($name:ident = $code:ident, $arg:ty) => {
+        #[doc = concat!("`", stringify!($code), "`.")]
+        enum $name {}
+        // SAFETY: the argument type is the one the kernel's videodev2.h gives
+        // for this request, as the `v4l` crate's bindgen generated it.
+        unsafe impl Request for $name {
+            const CODE: vidioc::_IOC_TYPE = vidioc::$code;
+            type Arg = $arg;
+        }
+    };
+}
 
-// SAFETY (each impl below): the argument types are those of the kernel's
-// videodev2.h for these requests, as the `v4l` crate's bindgen generated them.
-unsafe impl Request for RequestBuffers {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_REQBUFS;
-    type Arg = v4l2_requestbuffers;
-}
-// SAFETY: see above.
-unsafe impl Request for QueryBuffer {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_QUERYBUF;
-    type Arg = v4l2_buffer;
-}
-// SAFETY: see above.
-unsafe impl Request for Queue {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_QBUF;
-    type Arg = v4l2_buffer;
-}
-// SAFETY: see above.
-unsafe impl Request for Dequeue {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_DQBUF;
-    type Arg = v4l2_buffer;
-}
-// SAFETY: see above (the buffer type, an int).
-unsafe impl Request for StreamOn {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_STREAMON;
-    type Arg = c_int;
-}
-// SAFETY: see above (the buffer type, an int).
-unsafe impl Request for StreamOff {
-    const CODE: vidioc::_IOC_TYPE = vidioc::VIDIOC_STREAMOFF;
-    type Arg = c_int;
-}
+request!(RequestBuffers = VIDIOC_REQBUFS, v4l2_requestbuffers);
+request!(QueryBuffer = VIDIOC_QUERYBUF, v4l2_buffer);
+request!(Queue = VIDIOC_QBUF, v4l2_buffer);
+request!(Dequeue = VIDIOC_DQBUF, v4l2_buffer);
+// STREAMON and STREAMOFF take the buffer type.
+request!(StreamOn = VIDIOC_STREAMON, c_int);
+request!(StreamOff = VIDIOC_STREAMOFF, c_int);
 
 /// Issues request `R` on `device` with `arg`.
 fn ioctl<R: Request>(device: &v4l::Device, arg: &mut R::Arg) -> io::Result<()> {
