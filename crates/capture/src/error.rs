@@ -211,12 +211,15 @@ impl CaptureError {
     }
 
     /// The error for a failed V4L2 `call` on `device`, by its errno: a
-    /// vanished device is `Disconnected`, a held one `Busy`.
+    /// vanished device is `Disconnected`, one another program streams from `Busy`.
     pub(crate) fn driver(device: impl Into<PathBuf>, call: Call, error: io::Error) -> Self {
         let device = device.into();
         match (error.raw_os_error(), call) {
             (Some(libc::ENODEV) | Some(libc::ENXIO), _) => CaptureError::Disconnected { device },
-            (Some(libc::EBUSY), _) => CaptureError::Busy { device },
+            (
+                Some(libc::EBUSY),
+                Call::Open | Call::SetFormat | Call::RequestBuffers | Call::StreamOn,
+            ) => CaptureError::Busy { device },
             (Some(libc::ENOENT), Call::Open) => CaptureError::NotFound { path: device },
             (Some(libc::EACCES) | Some(libc::EPERM), Call::Open) => {
                 CaptureError::Permission { path: device }

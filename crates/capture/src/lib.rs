@@ -18,6 +18,26 @@
 //!
 //! Every error says what a loop can do about it: [`CaptureError::kind`] is
 //! skip the frame, retry (the source recovers by itself), end, or fatal.
+//!
+//! ```no_run
+//! use homing_capture::{CameraConfig, ErrorKind, FrameSource};
+//!
+//! # fn main() -> Result<(), homing_capture::CaptureError> {
+//! let mut source = homing_capture::open("/dev/video0", &CameraConfig::default(), false)?;
+//! let mut frame = Vec::new();
+//! loop {
+//!     match source.next_frame(&mut frame) {
+//!         Ok(info) => { /* detect in frame[..info.width * info.height] */ }
+//!         Err(e) => match e.kind() {
+//!             ErrorKind::Skip => {}
+//!             ErrorKind::Retry => { /* stop the motors; the source waits and retries */ }
+//!             ErrorKind::End => return Ok(()),
+//!             _ => return Err(e),
+//!         },
+//!     }
+//! }
+//! # }
+//! ```
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
