@@ -24,7 +24,7 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     if a.frames == 0 {
         return Err(CliError::Usage("--frames must be at least 1".into()));
     }
-    let mut source = match a.source.strip_prefix("sim:") {
+    let mut source: Box<dyn FrameSource> = match a.source.strip_prefix("sim:") {
         // The simulated camera of a scenario, the robot driving straight ahead.
         Some(name) => {
             let sim = Sim::new(sim::scenario(name)?)?;
@@ -33,7 +33,7 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
         }
         None => {
             let config = source::camera_config(&a.camera)?;
-            source::open(&a.source, &config, a.camera.looping)?.source
+            Box::new(source::open(&a.source, &config, a.camera.looping)?)
         }
     };
     let write_error =

@@ -28,7 +28,8 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| config.camera.device.clone());
     let camera = config.camera_config()?;
-    let opened = source::open(&spec, &camera, false)?;
+    let source = source::open(&spec, &camera, false)?;
+    let live = source.camera().is_some();
     let motors: Box<dyn Motors> = match &config.motors {
         Some(m) if !a.dry_run => m
             .open(false, Box::new(std::io::stderr()))
@@ -48,20 +49,12 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         keep_running: a.keep_running,
         quiet: a.quiet,
         // A file is replayed at the camera's nominal rate, whatever its pace.
-        period: (!opened.live).then(|| Duration::from_secs_f64(1.0 / config.camera.fps as f64)),
+        period: (!live).then(|| Duration::from_secs_f64(1.0 / config.camera.fps as f64)),
         median: a.tune.median,
         min_count: a.tune.min_count,
     };
-    let mut robot = Robot::new(
-        opened.source,
-        motors,
-        deadman,
-        config,
-        shape,
-        telemetry,
-        options,
-    )
-    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let mut robot = Robot::new(source, motors, deadman, config, shape, telemetry, options)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
     robot
         .fail_safe()
         .handle_signals()

@@ -1,31 +1,19 @@
-//! Opening a frame source from its command-line name.
+//! Flags → what to ask a camera for, and the source a name means, opened.
 
-use std::path::Path;
 use std::time::Duration;
 
-use homing_capture::camera::FourCc;
-use homing_capture::{Camera, CameraConfig, Files, FrameSource, Video};
+use homing_capture::camera::parse_format;
+use homing_capture::{CameraConfig, Source};
 
 use crate::args::SourceArgs;
 use crate::error::CliError;
-
-/// Video file extensions (lower case).
-const VIDEO: [&str; 3] = ["avi", "mjpeg", "mjpg"];
-
-/// An open source, and whether it is a live camera (else a file replayed).
-pub struct Opened {
-    /// The frames.
-    pub source: Box<dyn FrameSource>,
-    /// A camera: latest frames at its own pace; files are replayed frame by frame.
-    pub live: bool,
-}
 
 /// What the camera flags ask for.
 pub fn camera_config(a: &SourceArgs) -> Result<CameraConfig, CliError> {
     let formats = a
         .format
         .iter()
-        .map(|f| fourcc(f))
+        .map(|f| parse_format(f).map_err(|e| CliError::Usage(format!("--format {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(CameraConfig {
         width: a.width,
@@ -37,17 +25,12 @@ pub fn camera_config(a: &SourceArgs) -> Result<CameraConfig, CliError> {
     })
 }
 
-/// Opens a camera (`/dev/video*` or a card name), a video, an image or a folder;
-/// says on stderr what a camera granted.
-pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Opened, CliError> {
-    let runtime = |e: homing_capture::CaptureError| CliError::Runtime(e.to_string());
-    let path = Path::new(spec);
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if spec.starts_with("/dev/") || !path.exists() && extension.is_none() {
-        let camera = Camera::open(spec, config.clone()).map_err(runtime)?;
+/// Opens the source `spec` names (see `homing_capture::open`); says on
+/// stderr what a camera granted.
+pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Source, CliError> {
+    let source = homing_capture::open(spec, config, looping)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    if let Some(camera) = source.camera() {
         if let Some(granted) = camera.format() {
             let formats: Vec<String> = config
                 .formats
@@ -63,32 +46,6 @@ pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Opened, 
                 formats.join(", ")
             );
         }
-        return Ok(Opened {
-            source: Box::new(camera),
-            live: true,
-        });
     }
-    let source: Box<dyn FrameSource> = if extension.is_some_and(|e| VIDEO.contains(&e.as_str())) {
-        Box::new(Video::open(path).map_err(runtime)?)
-    } else {
-        Box::new(Files::open(path, looping).map_err(runtime)?)
-    };
-    Ok(Opened {
-        source,
-        live: false,
-    })
-}
-
-/// `"YUYV"` → its code; a usage error names the bad value.
-fn fourcc(name: &str) -> Result<FourCc, CliError> {
-    let code: FourCc = name
-        .as_bytes()
-        .try_into()
-        .map_err(|_| CliError::Usage(format!("--format {name}: a pixel format is 4 letters")))?;
-    if !homing_capture::camera::DEFAULT_FORMATS.contains(&code) {
-        return Err(CliError::Usage(format!(
-            "--format {name}: homing reads GREY, YUYV, UYVY and MJPG"
-        )));
-    }
-    Ok(code)
+    Ok(source)
 }
