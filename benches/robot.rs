@@ -21,7 +21,7 @@ fn view(metres: f64) -> (Vec<u8>, usize, usize) {
     s.robot.x += metres;
     let mut camera = Sim::new(s).unwrap().camera();
     let mut buf = Vec::new();
-    let info = camera.next_frame(&mut buf).unwrap();
+    let info = camera.next_frame(&mut buf).unwrap().info;
     (buf, info.width, info.height)
 }
 

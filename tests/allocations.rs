@@ -268,8 +268,13 @@ fn camera_frames_allocate_nothing() {
         let before = allocations();
         let mut last = 0;
         for _ in 0..30 {
-            let info = camera.next_frame(&mut frame).unwrap();
+            let captured = camera.next_frame(&mut frame).unwrap();
+            let info = captured.info;
             assert_eq!((info.width, info.height, info.dropped), (640, 480, 0));
+            assert_eq!(
+                (captured.frame.width(), captured.frame.height()),
+                (640, 480)
+            );
             last = info.sequence;
         }
         assert_eq!(

@@ -52,6 +52,8 @@ pub mod video;
 
 use std::time::Duration;
 
+use homing_core::FrameRef;
+
 pub use camera::{Camera, CameraConfig};
 pub use error::{Call, CaptureError, Corruption, ErrorKind};
 pub use files::Files;
@@ -70,20 +72,45 @@ pub struct FrameInfo {
     pub dropped: u32,
     /// Frame width in pixels.
     pub width: usize,
-    /// Frame height in pixels; the gray frame is `buf[..width * height]`.
+    /// Frame height in pixels.
     pub height: usize,
+}
+
+/// One frame from a source: what the source says of it, and a view of its
+/// pixels in the caller's buffer.
+#[derive(Debug, Clone, Copy)]
+pub struct Captured<'b> {
+    /// Sequence, time, drops and size.
+    pub info: FrameInfo,
+    /// The packed 8-bit gray frame, `info.width` × `info.height`.
+    pub frame: FrameRef<'b>,
+}
+
+impl<'b> Captured<'b> {
+    /// The frame `info` describes at the start of `buf`; fails if `buf`
+    /// holds fewer than width × height bytes or the size is zero.
+    pub fn new(buf: &'b [u8], info: FrameInfo) -> Result<Self, homing_core::Error> {
+        let len = info.width.saturating_mul(info.height);
+        let frame = FrameRef::packed(buf.get(..len).unwrap_or(buf), info.width, info.height)?;
+        Ok(Captured { info, frame })
+    }
+
+    /// The frame's bytes, packed: `info.width * info.height` of them.
+    pub fn bytes(&self) -> &'b [u8] {
+        self.frame.into_inner()
+    }
 }
 
 /// A source of gray frames.
 pub trait FrameSource {
-    /// Writes the next frame, packed 8-bit gray, into `buf[..width * height]`
-    /// (growing `buf` if needed) and says what it wrote.
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError>;
+    /// Writes the next frame, packed 8-bit gray, into `buf` (growing it if
+    /// needed, never shrinking it) and hands back a view of it.
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError>;
 }
 
 /// A boxed source (as the CLI opens by name) is a source too.
 impl<S: FrameSource + ?Sized> FrameSource for Box<S> {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         (**self).next_frame(buf)
     }
 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crate::camera::{Camera, CameraConfig, V4l2};
-use crate::{CaptureError, Files, FrameInfo, FrameSource, Video};
+use crate::{CaptureError, Captured, Files, FrameSource, Video};
 
 /// File extensions read as Motion-JPEG video (lower case).
 pub const VIDEO_EXTENSIONS: [&str; 3] = ["avi", "mjpeg", "mjpg"];
@@ -49,7 +49,7 @@ impl Source {
 }
 
 impl FrameSource for Source {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         match self {
             Source::Camera(camera) => camera.next_frame(buf),
             Source::Video(video) => video.next_frame(buf),

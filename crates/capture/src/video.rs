@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use crate::decode::Decoder;
 use crate::error::Corruption;
-use crate::{CaptureError, FrameInfo, FrameSource};
+use crate::{CaptureError, Captured, FrameInfo, FrameSource};
 
 /// What is wrong with a video file's container.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,7 +152,7 @@ impl Video {
 }
 
 impl FrameSource for Video {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         let sequence = self.sequence;
         let corrupt = |path: &Path, cause| CaptureError::Corrupt {
             path: path.to_path_buf(),
@@ -174,13 +174,14 @@ impl FrameSource for Video {
             .decoder
             .jpeg(&self.jpeg, buf)
             .map_err(|e| corrupt(&self.path, Corruption::Jpeg(e)))?;
-        Ok(FrameInfo {
+        let info = FrameInfo {
             sequence,
             timestamp,
             dropped: 0,
             width,
             height,
-        })
+        };
+        Captured::new(buf, info).map_err(|e| corrupt(&self.path, Corruption::Pixels(e)))
     }
 }
 

@@ -299,7 +299,7 @@ fn past_disconnected(
     for errors in 0..100 {
         match cam.next_frame(buf) {
             Err(CaptureError::Disconnected { .. }) => {}
-            other => return (other, errors),
+            other => return (other.map(|c| c.info), errors),
         }
     }
     panic!("never reconnected");
@@ -317,12 +317,12 @@ fn the_newest_frame_wins_and_skipped_frames_are_counted() {
     let counts = fake.counts();
     let mut cam = camera(fake);
     let mut buf = Vec::new();
-    let info = cam.next_frame(&mut buf).unwrap();
+    let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.sequence, info.dropped, buf[0]), (0, 0, 1));
-    let info = cam.next_frame(&mut buf).unwrap();
+    let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.sequence, info.dropped, buf[0]), (1, 2, 4));
     assert_eq!(info.timestamp, Duration::from_millis(99));
-    let info = cam.next_frame(&mut buf).unwrap();
+    let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.sequence, info.dropped, buf[0]), (2, 3, 5));
     assert_eq!((info.width, info.height), (4, 2));
     assert_eq!(cam.format().unwrap().fps, Some(30.0));
@@ -354,7 +354,7 @@ fn a_timeout_restarts_the_stream_without_requeueing_driver_buffers() {
             "{e}"
         );
     }
-    let info = cam.next_frame(&mut buf).unwrap();
+    let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((buf[0], info.dropped), (9, 0));
     assert_eq!(counts.starts.get(), 3);
     drop(cam);

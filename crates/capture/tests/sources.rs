@@ -20,7 +20,7 @@ fn raw_mjpeg_gives_every_frame_then_ends() {
     let mut video = Video::open(Path::new(&format!("{DIR}clip.mjpeg"))).unwrap();
     let mut buf = Vec::new();
     for i in 0..5 {
-        let info = video.next_frame(&mut buf).unwrap();
+        let info = video.next_frame(&mut buf).unwrap().info;
         assert_eq!(
             (info.sequence, info.width, info.height, info.dropped),
             (i, 64, 48, 0)
@@ -35,7 +35,7 @@ fn avi_from_opencv_gives_every_frame_with_its_time() {
     let mut video = Video::open(Path::new(&format!("{DIR}clip.avi"))).unwrap();
     let mut buf = Vec::new();
     for i in 0..5u64 {
-        let info = video.next_frame(&mut buf).unwrap();
+        let info = video.next_frame(&mut buf).unwrap().info;
         assert_eq!((info.sequence, info.width, info.height), (i, 64, 48));
         // 10 fps in the AVI header.
         assert_eq!(info.timestamp.as_millis(), 100 * i as u128);
@@ -89,7 +89,7 @@ fn a_folder_is_read_in_name_order_and_loops() {
         ]
     );
     let mut buf = Vec::new();
-    let first = files.next_frame(&mut buf).unwrap();
+    let first = files.next_frame(&mut buf).unwrap().info;
     assert_eq!(&buf[..64 * 48], &pgm("avi-0.pgm")[..]);
     for _ in 1..13 {
         files.next_frame(&mut buf).unwrap();
@@ -99,7 +99,7 @@ fn a_folder_is_read_in_name_order_and_loops() {
     assert!(matches!(e, CaptureError::Corrupt { .. }), "{e}");
     assert_eq!(e.kind(), ErrorKind::Skip);
     assert!(e.to_string().contains("truncated.jpg"), "{e}");
-    let again = files.next_frame(&mut buf).unwrap();
+    let again = files.next_frame(&mut buf).unwrap().info;
     assert_eq!(again.sequence, first.sequence + 14);
     assert_eq!(&buf[..64 * 48], &pgm("avi-0.pgm")[..]);
 }
@@ -136,7 +136,7 @@ fn a_progressive_jpeg_file_is_read_through_the_image_crate() {
     let path = PathBuf::from(format!("{DIR}layouts/progressive.jpg"));
     let mut files = Files::new(vec![path], false).unwrap();
     let mut buf = Vec::new();
-    let info = files.next_frame(&mut buf).unwrap();
+    let info = files.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.width, info.height), (64, 48));
     // Decoded to RGB (chroma upsampled) and back to BT.601 gray, against
     // libjpeg's luma: close, not equal.
@@ -185,7 +185,7 @@ fn the_gray_reader_and_the_file_source_agree_on_every_fixture() {
         let one = read_gray(path);
         let mut files = Files::new(vec![path.clone()], false).unwrap();
         let mut buf = Vec::new();
-        let framed = files.next_frame(&mut buf);
+        let framed = files.next_frame(&mut buf).map(|c| c.info);
         let again = reader.read(path, &mut reused);
         if path.ends_with("truncated.jpg") {
             // Cut short: an error everywhere, never a picture filled with gray.

@@ -22,8 +22,8 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
     let (mut got, mut failed) = (0u64, 0u64);
     while got + failed < a.frames {
         let start = Instant::now();
-        let info = match source.next_frame(&mut buf) {
-            Ok(info) => info,
+        let captured = match source.next_frame(&mut buf) {
+            Ok(captured) => captured,
             Err(e) => match e.kind() {
                 ErrorKind::End => break,
                 // Retry: the source waits with backoff itself before trying again.
@@ -35,16 +35,12 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
                 _ => return Err(CliError::Runtime(e.to_string())),
             },
         };
+        let info = captured.info;
         let us = start.elapsed().as_secs_f64() * 1e6;
         got += 1;
         if let Some(dir) = &a.out {
             let path = dir.join(format!("frame-{:06}.pgm", info.sequence));
-            load::save_gray(
-                &path,
-                info.width,
-                info.height,
-                &buf[..info.width * info.height],
-            )?;
+            load::save_gray(&path, info.width, info.height, captured.bytes())?;
         }
         if a.json {
             say!(

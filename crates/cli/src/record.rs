@@ -44,8 +44,8 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     let (mut stored, mut tries) = (0u64, 0u64);
     while stored < a.frames && tries < a.frames.saturating_mul(4) {
         tries += 1;
-        let info = match source.next_frame(&mut buf) {
-            Ok(info) => info,
+        let captured = match source.next_frame(&mut buf) {
+            Ok(captured) => captured,
             Err(e) => match e.kind() {
                 ErrorKind::End => break,
                 ErrorKind::Skip | ErrorKind::Retry => {
@@ -55,9 +55,10 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
                 _ => return Err(CliError::Runtime(e.to_string())),
             },
         };
+        let info = captured.info;
         JpegEncoder::new_with_quality(&mut out, QUALITY)
             .encode(
-                &buf[..info.width * info.height],
+                captured.bytes(),
                 info.width as u32,
                 info.height as u32,
                 ExtendedColorType::L8,

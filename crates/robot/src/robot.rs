@@ -286,20 +286,38 @@ impl<S: FrameSource> Robot<S> {
             return Ok(Step::Done(End::FrameLimit));
         }
         let start = Instant::now();
-        let info = match self.source.next_frame(&mut self.buf) {
-            Ok(info) => info,
+        let captured = match self.source.next_frame(&mut self.buf) {
+            Ok(captured) => captured,
             Err(e) => return self.capture_failed(e),
         };
+        let info = captured.info;
+        let capture_us = start.elapsed().as_secs_f64() * 1e6;
         if self.unavailable {
             self.unavailable = false;
             if !self.options.quiet {
                 eprintln!("homing: frames again");
             }
         }
-        let capture_us = start.elapsed().as_secs_f64() * 1e6;
-        self.prepare(&info)?;
+        let size = (info.width, info.height);
+        let pipeline = match prepare(
+            &mut self.pipeline,
+            &self.config,
+            self.shape.as_ref(),
+            &self.options,
+            size,
+        ) {
+            Ok(p) => p,
+            Err(e) => {
+                let e = RunError::Pipeline(e);
+                self.motors.trip(Trip::Fault(e.to_string()));
+                return Err(e);
+            }
+        };
+        let t_ms = frame_time(self.options.period, &info);
         let started = Instant::now();
-        let outcome = self.process(&info)?;
+        let outcome = pipeline
+            .process(&captured.frame, t_ms)
+            .map_err(|e| RunError::Pipeline(PipelineError::Core(e)))?;
         let process_us = started.elapsed().as_secs_f64() * 1e6;
         let command = if self.reached {
             Command::Stop
@@ -317,7 +335,6 @@ impl<S: FrameSource> Robot<S> {
         self.summary.detections += u64::from(outcome.found.is_some());
         self.summary.dropped += info.dropped as u64;
         self.summary.process_us += process_us;
-        let t_ms = self.t_ms(&info);
         self.telemetry
             .record(&Record {
                 frame,
@@ -345,47 +362,6 @@ impl<S: FrameSource> Robot<S> {
             }
         }
         Ok(Step::Frame(outcome))
-    }
-
-    /// The frame's time in ms: the source's clock, or frame number × period.
-    fn t_ms(&self, info: &FrameInfo) -> u64 {
-        match self.options.period {
-            Some(p) => ((p.as_nanos() * info.sequence as u128 + 500_000) / 1_000_000) as u64,
-            None => info.timestamp.as_millis() as u64,
-        }
-    }
-
-    /// Builds the pipeline for the frame's size if there is none for it (the
-    /// masks and storage: allocation happens here, not per frame).
-    fn prepare(&mut self, info: &FrameInfo) -> Result<(), RunError> {
-        let size = (info.width, info.height);
-        if self.pipeline.as_ref().is_none_or(|p| p.frame() != size) {
-            let p = Pipeline::new(&self.config, self.shape.as_ref(), size)
-                .map_err(|e| self.fault(RunError::Pipeline(e)))?
-                .with_median(self.options.median)
-                .with_min_count(self.options.min_count);
-            self.pipeline = Some(p);
-        }
-        Ok(())
-    }
-
-    /// Runs the pipeline on the frame in the buffer.
-    fn process(&mut self, info: &FrameInfo) -> Result<Outcome, RunError> {
-        let t_ms = self.t_ms(info);
-        let core = |e| RunError::Pipeline(PipelineError::Core(e));
-        let frame = FrameRef::packed(
-            &self.buf[..info.width * info.height],
-            info.width,
-            info.height,
-        )
-        .map_err(core)?;
-        match self.pipeline.as_mut() {
-            Some(p) => p.process(&frame, t_ms).map_err(core),
-            None => Err(core(homing_core::Error::ZeroSize {
-                width: 0,
-                height: 0,
-            })),
-        }
     }
 
     /// A source error: skip, wait (motors stopped), end, or fail.
@@ -427,4 +403,30 @@ impl<S: FrameSource> Robot<S> {
             Some(trip) => Err(RunError::Motors(DriveError::Stopped(trip))),
         }
     }
+}
+
+/// The frame's time in ms: the source's clock, or frame number × `period`.
+fn frame_time(period: Option<Duration>, info: &FrameInfo) -> u64 {
+    match period {
+        Some(p) => ((p.as_nanos() * info.sequence as u128 + 500_000) / 1_000_000) as u64,
+        None => info.timestamp.as_millis() as u64,
+    }
+}
+
+/// The pipeline for `size` frames: `slot`'s, or a new one (the masks and
+/// storage: allocation happens here, when the size changes, not per frame).
+fn prepare<'p>(
+    slot: &'p mut Option<Pipeline>,
+    config: &RobotConfig,
+    shape: Option<&Shape>,
+    options: &Options,
+    size: (usize, usize),
+) -> Result<&'p mut Pipeline, PipelineError> {
+    if let Some(p) = slot.take().filter(|p| p.frame() == size) {
+        return Ok(slot.insert(p));
+    }
+    let p = Pipeline::new(config, shape, size)?
+        .with_median(options.median)
+        .with_min_count(options.min_count);
+    Ok(slot.insert(p))
 }

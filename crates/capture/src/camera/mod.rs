@@ -48,7 +48,7 @@ pub use v4l2::{Mapped, V4l2};
 
 use crate::decode::{packed, Decoder};
 use crate::error::Corruption;
-use crate::{CaptureError, FrameInfo, FrameSource};
+use crate::{CaptureError, Captured, FrameInfo, FrameSource};
 
 const FIRST_BACKOFF: Duration = Duration::from_millis(100);
 const MAX_BACKOFF: Duration = Duration::from_millis(3200);
@@ -169,7 +169,7 @@ impl<D: Driver> Camera<D> {
 }
 
 impl<D: Driver> FrameSource for Camera<D> {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         let deadline = Instant::now() + self.config.timeout;
         let format = self.reconnect()?;
         // Wait for a filled buffer; a readable device with nothing to dequeue waits on.
@@ -213,18 +213,20 @@ impl<D: Driver> FrameSource for Camera<D> {
         self.last_sequence = Some(filled.sequence);
         let sequence = self.sequence;
         self.sequence += 1;
-        converted.map_err(|cause| CaptureError::Corrupt {
+        let corrupt = |cause| CaptureError::Corrupt {
             path: self.device_path(),
             frame: None,
             cause,
-        })?;
-        Ok(FrameInfo {
+        };
+        converted.map_err(corrupt)?;
+        let info = FrameInfo {
             sequence,
             timestamp: filled.timestamp,
             dropped,
             width: format.width as usize,
             height: format.height as usize,
-        })
+        };
+        Captured::new(buf, info).map_err(|e| corrupt(Corruption::Pixels(e)))
     }
 }
 

@@ -16,7 +16,7 @@ use std::time::Instant;
 pub use pgm::write_pgm;
 pub use read::{read_gray, Reader};
 
-use crate::{CaptureError, FrameInfo, FrameSource};
+use crate::{CaptureError, Captured, Corruption, FrameInfo, FrameSource};
 
 /// File extensions a folder source picks up (lower case).
 pub const IMAGE_EXTENSIONS: [&str; 7] = ["png", "jpg", "jpeg", "pgm", "ppm", "pnm", "bmp"];
@@ -80,7 +80,7 @@ fn is_image(path: &Path) -> bool {
 }
 
 impl FrameSource for Files {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         if self.next == self.paths.len() {
             if !self.looping {
                 return Err(CaptureError::End);
@@ -94,12 +94,17 @@ impl FrameSource for Files {
         let timestamp = self.start.elapsed();
 
         let (width, height) = self.reader.read(path, buf)?;
-        Ok(FrameInfo {
+        let info = FrameInfo {
             sequence,
             timestamp,
             dropped: 0,
             width,
             height,
+        };
+        Captured::new(buf, info).map_err(|e| CaptureError::Corrupt {
+            path: path.clone(),
+            frame: None,
+            cause: Corruption::Pixels(e),
         })
     }
 }

@@ -15,7 +15,7 @@ use std::path::Path;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
-use homing_capture::{CaptureError, FrameInfo, FrameSource};
+use homing_capture::{CaptureError, Captured, Corruption, FrameInfo, FrameSource};
 use homing_core::Command;
 use homing_drive::{DriveError, Motors};
 
@@ -108,7 +108,7 @@ pub fn load_mask(source: &MaskSource) -> Result<Shape, ConfigError> {
 }
 
 impl FrameSource for SimCamera {
-    fn next_frame(&mut self, buf: &mut Vec<u8>) -> Result<FrameInfo, CaptureError> {
+    fn next_frame<'b>(&mut self, buf: &'b mut Vec<u8>) -> Result<Captured<'b>, CaptureError> {
         let mut world = lock(&self.world);
         if self.started {
             world.step();
@@ -122,12 +122,17 @@ impl FrameSource for SimCamera {
             buf.resize(w * h, 0);
         }
         world.render(buf);
-        Ok(FrameInfo {
+        let info = FrameInfo {
             sequence: world.frame(),
             timestamp: world.time(),
             dropped: 0,
             width: w,
             height: h,
+        };
+        Captured::new(buf, info).map_err(|e| CaptureError::Corrupt {
+            path: "simulator".into(),
+            frame: Some(info.sequence),
+            cause: Corruption::Pixels(e),
         })
     }
 }
