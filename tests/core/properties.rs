@@ -206,6 +206,29 @@ proptest! {
     }
 
     #[test]
+    fn decimate_equals_reference(
+        (img, pad) in images(48),
+        factor in 1usize..=5,
+        f in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..=1.0, 0.0f64..=1.0),
+    ) {
+        let region = region_of(img.width, img.height, f);
+        let (w, h) = homing_core::decimate::size(region, factor);
+        let stride = img.width + pad;
+        let src = img.strided(stride, 0x5A);
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
+        let mut out = vec![0xEEu8; (w * h).max(1)];
+        if w == 0 || h == 0 {
+            let mut dst = FrameMut::packed(&mut out, 1, 1).unwrap();
+            prop_assert!(homing_core::decimate(&frame, region, factor, &mut dst).is_err());
+            return Ok(());
+        }
+        let mut dst = FrameMut::packed(&mut out, w, h).unwrap();
+        homing_core::decimate(&frame, region, factor, &mut dst).unwrap();
+        let want = reference::decimate(&img, (region.x, region.y, region.width, region.height), factor);
+        prop_assert_eq!(out, want.data);
+    }
+
+    #[test]
     fn search_equals_reference(
         (img, pad) in images(40),
         masks in proptest::collection::vec(images(9).prop_map(|(m, _)| m), 1..=4),
@@ -259,6 +282,20 @@ proptest! {
 proptest! {
     // Wide frames are costly for the naive reference (and under qemu in CI).
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn decimate_equals_reference_on_rows_wider_than_its_chunk((img, pad) in wide_images(), factor in 1usize..=2) {
+        // Output rows of more than 256 pixels are shrunk in chunks.
+        let region = Rect { x: 0, y: 0, width: img.width, height: img.height };
+        let (w, h) = homing_core::decimate::size(region, factor);
+        prop_assume!(w > 0 && h > 0);
+        let stride = img.width + pad;
+        let src = img.strided(stride, 0x5A);
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
+        let mut out = vec![0u8; w * h];
+        homing_core::decimate(&frame, region, factor, &mut FrameMut::packed(&mut out, w, h).unwrap()).unwrap();
+        prop_assert_eq!(out, reference::decimate(&img, (0, 0, img.width, img.height), factor).data);
+    }
 
     #[test]
     fn median_equals_reference_across_strips((img, pad) in wide_images(), k_seed in 6usize..=12) {

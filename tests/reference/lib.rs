@@ -217,6 +217,32 @@ pub fn search(
     best
 }
 
+/// `region` (x, y, w, h) of `img` shrunk by `factor`: each pixel the mean,
+/// rounded half up, of its factor × factor block (partial blocks dropped).
+pub fn decimate(img: &Gray, region: (usize, usize, usize, usize), factor: usize) -> Gray {
+    let (rx, ry, rw, rh) = region;
+    let (w, h) = (rw / factor, rh / factor);
+    let cells = (factor * factor) as u32;
+    let mut data = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = 0u32;
+            for dy in 0..factor {
+                for dx in 0..factor {
+                    sum +=
+                        img.data[(ry + y * factor + dy) * img.width + rx + x * factor + dx] as u32;
+                }
+            }
+            data.push(((sum + cells / 2) / cells) as u8);
+        }
+    }
+    Gray {
+        width: w,
+        height: h,
+        data,
+    }
+}
+
 /// The deterministic generator the test images are made with.
 pub use homing_capture::synthetic::Rng;
 

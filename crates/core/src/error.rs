@@ -53,6 +53,8 @@ pub enum Error {
     },
     /// The object window has a zero side, or the mask has no set pixel.
     EmptyWindow,
+    /// A shrink factor is 0 or above 16.
+    BadFactor(usize),
     /// A tracker setting is out of range (its name).
     BadTracking(&'static str),
     /// A filter schedule band is invalid: its index and what is wrong.
@@ -115,6 +117,7 @@ impl fmt::Display for Error {
                 window.0, window.1, frame.0, frame.1
             ),
             Error::EmptyWindow => write!(f, "object window is empty: it needs at least one pixel"),
+            Error::BadFactor(n) => write!(f, "shrink factor {n} is invalid: use 1 to 16"),
             Error::BadTracking(field) => write!(
                 f,
                 "tracker setting {field} is out of range: confirm and full_frame_after 1 to 255, \

@@ -13,6 +13,7 @@
 //! | [`frame`] | checked views over caller memory |
 //! | [`gray`] | RGB/BGR/RGBA/YUYV/UYVY to 8-bit luma |
 //! | [`median`](mod@median) | k×k median, border replicate, OpenCV-identical |
+//! | [`decimate`](mod@decimate) | a region shrunk by an integer factor (block means) |
 //! | [`negate`](mod@negate) | `255 - x`, and thresholding |
 //! | [`fused`] | median → negate → threshold in one pass |
 //! | [`mask`] | object masks: boxes and span-encoded shapes |
@@ -32,6 +33,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod decimate;
 pub mod detect;
 mod error;
 pub mod frame;
@@ -47,6 +49,7 @@ pub mod search;
 pub mod steer;
 pub mod track;
 
+pub use decimate::decimate;
 pub use detect::{Config, Detector, MinCount};
 pub use error::Error;
 pub use frame::{Frame, FrameMut, FrameRef};

@@ -4,13 +4,23 @@
 //!
 //! The region is turned into its binary image ([`majority_region`]) and a
 //! summed-area table of it, so the bright pixels of any rectangle are counted
-//! with four reads. Positions are taken in blocks of 8×8 and superblocks of
-//! 32×32: a mask's bounding box widened to cover a whole block bounds the
-//! count of every position in it, so a block whose bound cannot beat the best
-//! count found so far is never looked at. The search starts from the block
-//! with the highest bound, which on a frame with an object is on it, so
-//! nearly everything else is skipped; only the surviving blocks are counted
-//! exactly, span by span.
+//! with four reads. Window positions are taken in nested squares of 32, 8, 2
+//! and 1 positions a side. For a square, two cheap bounds say whether any of
+//! its positions can reach a count: above, the bright pixels of the mask's
+//! bounding box (and of its 16 horizontal strips) widened to cover every
+//! position of the square; below, the pixels every position surely holds
+//! (the strips' inner rectangles cut to what the positions share), whose
+//! dark ones the count must fall short by. A square that cannot reach the
+//! count sought is never looked into, and only single positions that pass
+//! are counted exactly, span by span (one rectangle for a box).
+//!
+//! Phase 1 finds the highest count. It starts with every mask centred on the
+//! median bright pixel (on a lone object smaller than the window, a window
+//! holding all of it) and with the densest square, then looks only where a
+//! count could beat the best so far; ties cannot raise it, so the plateau of
+//! equal counts a window larger than the object makes is skipped whole.
+//! Phase 2 finds, row by row, the first position (and at it the first mask)
+//! holding that count, and stops there.
 //!
 //! The result is exactly that of trying every mask at every position in
 //! raster order and keeping the highest count, ties going to the earliest
@@ -156,6 +166,10 @@ struct Candidate<'m> {
     /// counts bound it far more tightly than the bounding box (a tilted box
     /// fills only half of its own).
     strips: [Rect; STRIPS],
+    /// In each strip, the rectangle every row's span covers (empty where a
+    /// row has no span, or two): pixels the mask surely holds, so the
+    /// dark ones among them bound how far below its area a count must be.
+    inner: [Rect; STRIPS],
     area: u32,
     /// The mask fills its bounding box: a count is one rectangle.
     solid: bool,
@@ -187,6 +201,28 @@ impl Candidate<'_> {
             }
         }
         sum.min(boxed)
+    }
+
+    /// Pixels dark under the mask at every position of `p`: the dark pixels
+    /// of each inner rectangle cut to what all those positions share.
+    #[inline(always)]
+    fn misses(&self, t: &Table<'_>, p: Positions) -> u32 {
+        let mut dark = 0;
+        for r in &self.inner {
+            let (x0, x1) = (p.x1 + r.x, p.x0 + r.x + r.width);
+            let (y0, y1) = (p.y1 + r.y, p.y0 + r.y + r.height);
+            if r.width > 0 && x0 < x1 && y0 < y1 {
+                dark += ((x1 - x0) * (y1 - y0)) as u32 - t.count(x0, y0, x1, y1);
+            }
+        }
+        dark
+    }
+
+    /// Whether a position of `p` may count at least `target`: the upper
+    /// bound reaches it and the surely-dark pixels leave room for it.
+    #[inline(always)]
+    fn may_reach(&self, t: &Table<'_>, p: Positions, target: u32) -> bool {
+        target <= self.area && self.bound(t, p) >= target && self.misses(t, p) <= self.area - target
     }
 
     /// The bright pixels of the bounding boxes of all positions of `p`
@@ -385,7 +421,31 @@ fn candidate<M: AsRef<[Span]>>(
     let bbox = mask.bbox();
     let rows = bbox.height.div_ceil(STRIPS).max(1);
     let mut strips = [Rect::default(); STRIPS];
-    for s in mask.spans() {
+    // Per strip: the latest start and earliest end of its spans (two spans
+    // on one row leave nothing between them), and the rows that have any.
+    let mut inner = [(0usize, usize::MAX, 0usize); STRIPS];
+    let spans = mask.spans();
+    for (i, s) in spans.iter().enumerate() {
+        let (lo, hi, seen) = &mut inner[((s.y - bbox.y) / rows).min(STRIPS - 1)];
+        *lo = (*lo).max(s.x0);
+        *hi = (*hi).min(s.x1);
+        *seen += usize::from(i == 0 || spans[i - 1].y != s.y);
+    }
+    let mut inside = [Rect::default(); STRIPS];
+    for (i, r) in inside.iter_mut().enumerate() {
+        let y = bbox.y + i * rows;
+        let height = rows.min((bbox.y + bbox.height).saturating_sub(y));
+        let (lo, hi, seen) = inner[i];
+        if seen == height && height > 0 && lo < hi {
+            *r = Rect {
+                x: lo,
+                y,
+                width: hi - lo,
+                height,
+            };
+        }
+    }
+    for s in spans {
         let r = &mut strips[((s.y - bbox.y) / rows).min(STRIPS - 1)];
         if r.width == 0 {
             *r = Rect {
@@ -404,6 +464,7 @@ fn candidate<M: AsRef<[Span]>>(
         spans: mask.spans(),
         bbox,
         strips,
+        inner: inside,
         area: mask.area(),
         solid: mask.area() as usize == bbox.width * bbox.height,
         min_count: min.resolve(mask.area()),
@@ -492,8 +553,8 @@ fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut
         let count = c.count(t, p.x0, p.y0);
         // What the pruning rests on (checked wherever the tests count).
         debug_assert!(
-            count <= c.bound(t, p),
-            "bound below the count at ({}, {})",
+            count <= c.bound(t, p) && c.misses(t, p) <= c.area - count,
+            "bounds wrong at ({}, {})",
             p.x0,
             p.y0
         );
@@ -502,8 +563,10 @@ fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut
         }
         return;
     };
+    // To beat the best (or the minimum) a count must reach one more.
+    let target = top.map_or(c.min_count, |b| b.max(c.min_count)) + 1;
     for q in p.split(side) {
-        if beats(c.bound(t, q), *top) {
+        if c.may_reach(t, q, target) {
             climb(t, c, level + 1, q, top);
         }
     }
@@ -581,7 +644,7 @@ fn first_in_row(
         if q.x0 >= end {
             break;
         }
-        if c.bound(t, q) >= count {
+        if c.may_reach(t, q, count) {
             if let Some(x) = first_in_row(t, c, level + 1, q, count, end) {
                 return Some(x);
             }

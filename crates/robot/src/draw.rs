@@ -29,7 +29,7 @@ pub fn annotate(
     if let Some(found) = outcome.found {
         let d = found.detection;
         match mask {
-            Some(m) => mask_outline(&mut img, m, d.window.x, d.window.y),
+            Some(m) => mask_outline(&mut img, m, d.window.x, d.window.y, outcome.factor),
             None => outline(&mut img, d.window, WINDOW),
         }
         outline(&mut img, d.bbox, BBOX);
@@ -64,8 +64,9 @@ pub fn outline(img: &mut RgbImage, r: Rect, colour: Rgb<u8>) {
     }
 }
 
-/// The edge pixels of `mask` placed with its corner at (`x`, `y`).
-fn mask_outline(img: &mut RgbImage, mask: &Mask<Vec<Span>>, x: usize, y: usize) {
+/// The edge pixels of `mask` placed with its corner at (`x`, `y`), each
+/// drawn `scale` × `scale` (a mask of a shrunk band).
+fn mask_outline(img: &mut RgbImage, mask: &Mask<Vec<Span>>, x: usize, y: usize, scale: usize) {
     let (w, h) = (mask.width(), mask.height());
     let mut set = vec![false; w * h];
     for s in mask.spans() {
@@ -83,7 +84,10 @@ fn mask_outline(img: &mut RgbImage, mask: &Mask<Vec<Span>>, x: usize, y: usize) 
             let edge = on(mx, my)
                 && !(on(mx - 1, my) && on(mx + 1, my) && on(mx, my - 1) && on(mx, my + 1));
             if edge {
-                put(img, x as i64 + mx, y as i64 + my, WINDOW);
+                let s = scale as i64;
+                for (dx, dy) in (0..s).flat_map(|dx| (0..s).map(move |dy| (dx, dy))) {
+                    put(img, x as i64 + mx * s + dx, y as i64 + my * s + dy, WINDOW);
+                }
             }
         }
     }

@@ -3,10 +3,11 @@
 //! schedule → pilot. All storage is made when the pipeline is built for a
 //! frame size; [`Pipeline::process`] allocates nothing.
 
+use homing_core::decimate::{self, decimate};
 use homing_core::levels::auto_bright;
 use homing_core::{
-    Decision, Estimate, Found, FrameRef, Measurement, MinCount, Pilot, Rect, Schedule,
-    SearchParams, Searcher, Status, Tracker,
+    Decision, Detection, Estimate, Found, FrameMut, FrameRef, Measurement, MinCount, Pilot, Rect,
+    Schedule, SearchParams, Searcher, Status, Tracker,
 };
 
 use crate::config::{Bright, RobotConfig};
@@ -36,6 +37,8 @@ pub struct Outcome {
     pub bright: u8,
     /// The part of the frame searched.
     pub region: Rect,
+    /// The band's shrink factor: the region was searched at 1/factor size.
+    pub factor: usize,
 }
 
 /// The per-frame processing for one frame size; see the module docs.
@@ -48,6 +51,7 @@ pub struct Pipeline {
     schedule: Schedule,
     masks: Masks,
     searcher: OwnedSearcher,
+    shrunk: Vec<u8>,
     tracker: Tracker,
     pilot: Pilot,
     band: usize,
@@ -121,7 +125,7 @@ impl Pipeline {
         } else {
             Schedule::new(&bands, config.detect.hysteresis)?
         };
-        let masks = Masks::build(shape, &schedule, &config.target.angles, frame);
+        let masks = Masks::build(shape, &schedule, &config.target.angles, frame, true);
         let searcher = Searcher::new(
             vec![0u8; Searcher::binary_len(fw, fh)],
             vec![0u32; Searcher::integral_len(fw, fh)],
@@ -137,6 +141,7 @@ impl Pipeline {
             schedule,
             masks,
             searcher,
+            shrunk: vec![0u8; (fw / 2).max(1) * (fh / 2).max(1)],
             tracker: Tracker::new(config.track_config())?,
             pilot: Pilot {
                 steer: config.steer(),
@@ -219,22 +224,35 @@ impl Pipeline {
             }
             _ => (0, all.len() - 1),
         };
+        let f = self.masks.factor(self.band);
+        let (shrunk, region_used) = shrink(&mut self.shrunk, self.frame, gray, region, f)?;
         let params = SearchParams {
-            region,
-            median,
+            region: Rect {
+                x: 0,
+                y: 0,
+                width: shrunk.width(),
+                height: shrunk.height(),
+            },
+            median: odd_at_least_1(median / f),
             bright,
             min_count: match self.min_count {
-                Some(n) => MinCount::Pixels(n),
+                Some(n) => MinCount::Pixels(n / (f * f) as u32),
                 None => MinCount::Fraction(band.min_fill),
             },
         };
-        let found = self
-            .searcher
-            .search(gray, &params, &all[lo..=hi])?
-            .map(|f| Found {
-                mask: lo + f.mask,
-                ..f
-            });
+        let found = match f {
+            1 => self
+                .searcher
+                .search(gray, &SearchParams { region, ..params }, &all[lo..=hi])?,
+            _ => self.searcher.search(&shrunk, &params, &all[lo..=hi])?,
+        }
+        .map(|found| Found {
+            mask: lo + found.mask,
+            detection: match f {
+                1 => found.detection,
+                _ => enlarge(found.detection, region_used, f),
+            },
+        });
         let angle = found.map(|f| self.masks.angles()[f.mask]);
         let measurement = found.map(|f| Measurement {
             x: f.detection.centroid_x,
@@ -264,6 +282,64 @@ impl Pipeline {
             median,
             bright,
             region,
+            factor: f,
         })
+    }
+}
+
+/// `region` of `gray` shrunk by `f` into `buf` (`f` = 1:
+/// an empty view, the region is searched in place), and the region of the
+/// full frame the shrunk frame covers (whole blocks only).
+fn shrink<'b>(
+    buf: &'b mut [u8],
+    frame: (usize, usize),
+    gray: &FrameRef<'_>,
+    region: Rect,
+    f: usize,
+) -> Result<(FrameRef<'b>, Rect), homing_core::Error> {
+    if f == 1 {
+        return Ok((FrameRef::packed(&buf[..1], 1, 1)?, region));
+    }
+    let x = region.x / f * f;
+    let y = region.y / f * f;
+    let width = ((region.x + region.width - x) / f * f).max(f.min(frame.0 / f * f));
+    let height = ((region.y + region.height - y) / f * f).max(f.min(frame.1 / f * f));
+    let covered = Rect {
+        x: x.min(frame.0 - width),
+        y: y.min(frame.1 - height),
+        width,
+        height,
+    };
+    let (w, h) = decimate::size(covered, f);
+    let mut out = FrameMut::packed(&mut buf[..w * h], w, h)?;
+    decimate(gray, covered, f, &mut out)?;
+    Ok((FrameRef::packed(&buf[..w * h], w, h)?, covered))
+}
+
+/// The largest odd number not above `k`, 1 at least.
+fn odd_at_least_1(k: usize) -> usize {
+    if k <= 1 {
+        1
+    } else {
+        (k - 1) | 1
+    }
+}
+
+/// A detection in a frame shrunk by `f` from `covered`, in full-frame pixels.
+fn enlarge(d: Detection, covered: Rect, f: usize) -> Detection {
+    let rect = |r: Rect| Rect {
+        x: covered.x + r.x * f,
+        y: covered.y + r.y * f,
+        width: r.width * f,
+        height: r.height * f,
+    };
+    // A shrunk pixel's centre is the centre of its block.
+    let at = |c: f32, origin: usize| origin as f32 + (c + 0.5) * f as f32 - 0.5;
+    Detection {
+        window: rect(d.window),
+        bbox: rect(d.bbox),
+        centroid_x: at(d.centroid_x, covered.x),
+        centroid_y: at(d.centroid_y, covered.y),
+        count: d.count,
     }
 }

@@ -72,30 +72,57 @@ impl Shape {
     }
 }
 
-/// Every band's masks, one per angle, angles in the given order.
+/// Every band's masks, one per angle, angles in the given order, each band
+/// at its shrink factor (see [`factor`]).
 #[derive(Debug)]
 pub struct Masks {
     angles: Vec<f32>,
     bands: Vec<Vec<Mask<Vec<Span>>>>,
+    factors: Vec<usize>,
+}
+
+/// The shrink factor for a band whose objects are at least `smallest`
+/// pixels across: 1 below 64 pixels, 2 below 128, 4 above, so an object is
+/// searched for at 32 pixels across or more.
+pub fn factor(smallest: f32) -> usize {
+    if smallest < 64.0 {
+        1
+    } else if smallest < 128.0 {
+        2
+    } else {
+        4
+    }
 }
 
 impl Masks {
     /// Builds `shape` at each band of `schedule` (scale ‰ of the shape's size)
     /// at each of `angles` (degrees counter-clockwise), for a `frame` =
-    /// (width, height) frame. A band whose masks would be empty gets the
-    /// smallest non-empty ones (a single pixel at worst).
+    /// (width, height) frame, each band shrunk by [`factor`] of its smallest
+    /// object (`decimate: false` keeps every band at full size). A band
+    /// whose masks would be empty gets the smallest non-empty ones (a
+    /// single pixel at worst).
     pub fn build(
         shape: &Shape,
         schedule: &Schedule,
         angles: &[i32],
         frame: (usize, usize),
+        decimate: bool,
     ) -> Self {
+        let factors: Vec<usize> = schedule
+            .bands()
+            .iter()
+            .map(|band| match decimate {
+                true => factor(band.from as f32 * frame.0 as f32 / 1000.0),
+                false => 1,
+            })
+            .collect();
         let bands = schedule
             .bands()
             .iter()
-            .map(|band| {
-                let scale = band.scale as f32 / 1000.0;
-                let window = window(shape, scale, angles, frame);
+            .zip(&factors)
+            .map(|(band, &f)| {
+                let scale = band.scale as f32 / 1000.0 / f as f32;
+                let window = window(shape, scale, angles, (frame.0 / f, frame.1 / f));
                 angles
                     .iter()
                     .map(|&a| rotated(shape, scale, a as f32, window))
@@ -105,7 +132,13 @@ impl Masks {
         Masks {
             angles: angles.iter().map(|&a| a as f32).collect(),
             bands,
+            factors,
         }
+    }
+
+    /// Band `band`'s shrink factor.
+    pub fn factor(&self, band: usize) -> usize {
+        self.factors[band.min(self.factors.len() - 1)]
     }
 
     /// The angles, degrees.
@@ -118,10 +151,11 @@ impl Masks {
         &self.bands[band.min(self.bands.len() - 1)]
     }
 
-    /// Band `band`'s window size, (width, height) pixels.
+    /// Band `band`'s window size, (width, height) pixels of the full frame.
     pub fn window(&self, band: usize) -> (usize, usize) {
         let m = &self.band(band)[0];
-        (m.width(), m.height())
+        let f = self.factor(band);
+        (m.width() * f, m.height() * f)
     }
 
     /// The index of the angle nearest to `angle` degrees.
