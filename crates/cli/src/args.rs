@@ -222,6 +222,10 @@ pub struct DetectArgs {
     /// Which window position to report.
     #[arg(long, value_enum, default_value_t = ModeArg::Best)]
     pub mode: ModeArg,
+    /// Also try the window or mask tilted at these angles, degrees, comma-separated
+    /// (--angles=-30,0,30); the best angle is reported.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub angles: Option<Vec<i32>>,
     /// Print one JSON object per image instead of text.
     #[arg(long)]
     pub json: bool,
@@ -254,6 +258,10 @@ pub struct BenchArgs {
     /// Also write the built-in scene to this image file, to time another tool on the same frame.
     #[arg(long, conflicts_with = "input")]
     pub save_scene: Option<PathBuf>,
+    /// Only these stages, comma-separated: gray, negate, median, scan, detect,
+    /// frame, search, track [default: all].
+    #[arg(long, value_delimiter = ',', value_parser = ["gray", "negate", "median", "scan", "detect", "frame", "search", "track"])]
+    pub stage: Vec<String>,
 }
 
 /// `homing devices`.

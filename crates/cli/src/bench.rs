@@ -12,6 +12,8 @@ use serde_json::json;
 use std::hint::black_box;
 use std::time::Instant;
 
+use homing_robot::{Pipeline, RobotConfig};
+
 /// The object window every scan and detect stage uses.
 const WINDOW: TargetRef<'static> = Target::Box {
     width: 41,
@@ -63,10 +65,12 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
     let rgb_frame = PackedFrame::new(&rgb, w, h, 3 * w, PixelFormat::Rgb24).map_err(rt)?;
     let mut out = vec![0u8; w * h];
     let mut sums = vec![0u32; Detector::sums_len(w)];
-    let mut report = Report {
+    let mut b = Bench {
         json: a.json,
         width: w,
         height: h,
+        reps: a.reps,
+        stages: a.stage.clone(),
     };
     if !a.json {
         say!(
@@ -76,21 +80,17 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         );
         say!("{:<8} {:>4} {:>12} {:>10}", "stage", "k", "µs", "fps");
     }
-
-    let t = time(a.reps, || {
+    b.stage("gray", None, || {
         to_gray(&rgb_frame, &mut packed(&mut out, w, h)).map_err(rt)
     })?;
-    report.line("gray", None, t)?;
-    let t = time(a.reps, || {
+    b.stage("negate", None, || {
         negate(&frame, &mut packed(&mut out, w, h)).map_err(rt)
     })?;
-    report.line("negate", None, t)?;
     for &k in &ks {
         let mut scratch = vec![0u8; homing_core::median::scratch_len(w, k)];
-        let t = time(a.reps, || {
+        b.stage("median", Some(k), || {
             median(&frame, &mut packed(&mut out, w, h), k, &mut scratch).map_err(rt)
         })?;
-        report.line("median", Some(k), t)?;
     }
     majority(
         &frame,
@@ -101,19 +101,18 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
     )
     .map_err(rt)?;
     let bin = FrameRef::packed(&out, w, h).map_err(rt)?;
-    let t = time(a.reps, || {
-        let params = Scan {
-            bright: 1,
-            target: WINDOW,
-            min_count: 0,
-            mode: Mode::Best,
-        };
+    let params = Scan {
+        bright: 1,
+        target: WINDOW,
+        min_count: 0,
+        mode: Mode::Best,
+    };
+    b.stage("scan", None, || {
         scan(&bin, &params, &mut sums)
             .map(black_box)
             .map(drop)
             .map_err(rt)
     })?;
-    report.line("scan", None, t)?;
     let mut gray_out = vec![0u8; w * h];
     let mut binary = vec![0u8; Detector::binary_len(w, h)];
     for &k in &ks {
@@ -124,18 +123,49 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         };
         let mut detector =
             Detector::new(&mut binary, &mut sums, (w, h), config, WINDOW).map_err(rt)?;
-        let t = time(a.reps, || {
+        b.stage("detect", Some(k), || {
             detector.detect(&frame).map(black_box).map(drop).map_err(rt)
         })?;
-        report.line("detect", Some(k), t)?;
-        let t = time(a.reps, || {
+        b.stage("frame", Some(k), || {
             to_gray(&rgb_frame, &mut packed(&mut gray_out, w, h)).map_err(rt)?;
             let g = FrameRef::packed(&gray_out, w, h).map_err(rt)?;
             detector.detect(&g).map(black_box).map(drop).map_err(rt)
         })?;
-        report.line("frame", Some(k), t)?;
     }
-    Ok(())
+    robot_stages(&mut b, &frame)
+}
+
+/// The robot loop's processing (the default config: seven angles, the
+/// derived filter schedule): `search`, the whole frame with no track yet;
+/// `track`, the steady state of a confirmed track (a region, three angles).
+fn robot_stages(b: &mut Bench, frame: &FrameRef<'_>) -> Result<(), CliError> {
+    if !b.wants("search") && !b.wants("track") {
+        return Ok(());
+    }
+    let size = (frame.width(), frame.height());
+    let mut pipeline = Pipeline::new(&RobotConfig::default(), None, size)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    b.stage("search", None, || {
+        pipeline.reset().map_err(rt)?;
+        pipeline
+            .process(frame, 0)
+            .map(black_box)
+            .map(drop)
+            .map_err(rt)
+    })?;
+    let mut t = 0;
+    for _ in 0..20 {
+        pipeline.process(frame, t).map_err(rt)?;
+        t += 33;
+    }
+    b.stage("track", None, || {
+        t += 33;
+        pipeline
+            .process(frame, t)
+            .map(black_box)
+            .map(drop)
+            .map_err(rt)
+    })
 }
 
 fn rt(e: homing_core::Error) -> CliError {
@@ -159,13 +189,35 @@ fn time(reps: usize, mut f: impl FnMut() -> Result<(), CliError>) -> Result<f64,
     Ok(samples[reps / 2])
 }
 
-struct Report {
+/// The stages asked for, and how to report them.
+struct Bench {
     json: bool,
     width: usize,
     height: usize,
+    reps: usize,
+    /// Only these stages (all when empty).
+    stages: Vec<String>,
 }
 
-impl Report {
+impl Bench {
+    fn wants(&self, stage: &str) -> bool {
+        self.stages.is_empty() || self.stages.iter().any(|s| s == stage)
+    }
+
+    /// Times `f` as `stage` (at median size `k`) if it was asked for.
+    fn stage(
+        &mut self,
+        stage: &str,
+        k: Option<usize>,
+        f: impl FnMut() -> Result<(), CliError>,
+    ) -> Result<(), CliError> {
+        if !self.wants(stage) {
+            return Ok(());
+        }
+        let us = time(self.reps, f)?;
+        self.line(stage, k, us)
+    }
+
     fn line(&mut self, stage: &str, k: Option<usize>, us: f64) -> Result<(), CliError> {
         let fps = if us > 0.0 { 1e6 / us } else { f64::INFINITY };
         if self.json {

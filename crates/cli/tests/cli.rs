@@ -644,3 +644,53 @@ fn every_command_reads_every_fixture_to_the_same_gray() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn detect_with_angles_reports_the_tilt_of_a_tipped_bar() {
+    // A 20x60 bar tipped 30 degrees counter-clockwise, dark on light.
+    let (w, h) = (200u32, 160u32);
+    let (s, c) = 30f32.to_radians().sin_cos();
+    let scene = image::GrayImage::from_fn(w, h, |x, y| {
+        let (dx, dy) = (x as f32 + 0.5 - 110.0, y as f32 + 0.5 - 80.0);
+        let (u, v) = (c * dx - s * dy, s * dx + c * dy);
+        image::Luma([if u.abs() < 10.0 && v.abs() < 30.0 {
+            30
+        } else {
+            200
+        }])
+    });
+    let path = temp("tipped.png");
+    scene.save(&path).unwrap();
+    let file = path.to_str().unwrap();
+    let bar = "crates/robot/scenarios/bar.png";
+    let (code, out, err) = homing(&[
+        "detect",
+        "--json",
+        "--mask",
+        bar,
+        "--angles=-45,-30,-15,0,15,30,45",
+        file,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["found"], true, "{v}");
+    assert_eq!(v["angle"], 30.0, "{v}");
+    assert!(
+        (v["centroid_x"].as_f64().unwrap() - 109.5).abs() < 1.0,
+        "{v}"
+    );
+    assert!(
+        (v["centroid_y"].as_f64().unwrap() - 79.5).abs() < 1.0,
+        "{v}"
+    );
+    // Upright only, the same bar scores less.
+    let (_, out, _) = homing(&["detect", "--json", "--mask", bar, "--angles=0", file]);
+    let upright: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(
+        upright["count"].as_u64().unwrap_or(0) < v["count"].as_u64().unwrap(),
+        "{upright}"
+    );
+    let (code, _, err) = homing(&["detect", "--mode", "first", "--angles=0,30", file]);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(code, 2, "{err}");
+}
