@@ -123,6 +123,8 @@ fn detector<'d>(
 }
 
 /// How `detect` finds the object in one image.
+// One per run: the size of the larger variant does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Finder {
     /// The paper's upright window, with its `first` rule: core's `Detector`.
     Upright {
