@@ -694,3 +694,26 @@ fn detect_with_angles_reports_the_tilt_of_a_tipped_bar() {
     std::fs::remove_file(&path).unwrap();
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn run_tells_systemd_it_is_ready_alive_and_stopping() {
+    use std::os::unix::net::UnixDatagram;
+    let path = temp("notify.sock");
+    let socket = UnixDatagram::bind(&path).unwrap();
+    socket
+        .set_read_timeout(Some(std::time::Duration::from_secs(30)))
+        .unwrap();
+    let out = command(&["run", "--source", "fixtures/target.png", "--quiet", "--window", "41x41"])
+        .env("NOTIFY_SOCKET", &path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut said = Vec::new();
+    let mut buf = [0u8; 64];
+    socket.set_nonblocking(true).unwrap();
+    while let Ok(n) = socket.recv(&mut buf) {
+        said.push(String::from_utf8_lossy(&buf[..n]).into_owned());
+    }
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(said, ["READY=1", "WATCHDOG=1", "STOPPING=1"]);
+}
