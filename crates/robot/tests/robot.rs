@@ -151,7 +151,9 @@ fn a_scenario_with_a_bad_field_gets_one_line_naming_it() {
 #[test]
 fn config_values_are_checked_and_errors_name_the_field() {
     assert_eq!(RobotConfig::parse("").unwrap(), RobotConfig::default());
-    let cases: [(&str, &str, &str); 9] = [
+    let cases: [(&str, &str, &str); 11] = [
+        ("[[detect.band]]\nfrom = 0\nmedian = 5\n[[detect.band]]\nfrom = 50\nmedian = \"x\"\n", "detect.band[1].median", "invalid type"),
+        ("[motors]\nchip = \"c\"\nleft = { forward = 1, back = { offset = \"2\" } }\nright = { forward = 3, back = 4 }\n", "motors.left.back", ""),
         (
             "[camera]\nwidth = 0\n",
             "camera.width",

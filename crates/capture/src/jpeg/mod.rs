@@ -26,6 +26,7 @@
 //! | `error` | what went wrong, as values |
 
 mod bits;
+mod encode;
 mod error;
 mod huffman;
 mod idct;
@@ -35,6 +36,7 @@ mod tables;
 #[cfg(test)]
 mod tests;
 
+pub use encode::{encode_gray, EncodeError};
 pub use error::{Data, JpegError, Scan, Segment, Table, Unsupported};
 use huffman::Huffman;
 use idct::Idct;

@@ -309,17 +309,116 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Config
         line: e.span().map(|s| line_of(s.start)),
         ..ConfigError::new("", format!("bad TOML: {}", one_line(e.message())))
     })?;
-    serde_path_to_error::deserialize(deserializer).map_err(|e| {
-        let field = e.path().to_string();
-        let inner = e.into_inner();
+    T::deserialize(deserializer).map_err(|e| {
+        let at = e.span().map(|s| s.start);
         ConfigError {
-            line: inner.span().map(|s| line_of(s.start)),
-            ..ConfigError::new(
-                if field == "." { String::new() } else { field },
-                one_line(inner.message()),
-            )
+            line: at.map(line_of),
+            ..ConfigError::new(at.map_or(String::new(), |at| key_path(text, at)), one_line(e.message()))
         }
     })
+}
+
+/// The dotted key path (`detect.band[1].median`, `motors.left.forward`) of
+/// the TOML item at byte `at` of `text`: the last table header before it
+/// (an array of tables counted), the inline tables it is in, and its key.
+fn key_path(text: &str, at: usize) -> String {
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let mut header = String::new();
+    let mut arrays: Vec<(String, usize)> = Vec::new();
+    let mut keyed: Option<(usize, Vec<String>)> = None;
+    for (offset, line) in line_starts(text).take_while(|&(o, _)| o <= start) {
+        let t = line.trim_start();
+        if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split(']').next()) {
+            let name = name.trim().to_owned();
+            let n = match arrays.iter_mut().find(|(a, _)| *a == name) {
+                Some((_, n)) => {
+                    *n += 1;
+                    *n
+                }
+                None => {
+                    arrays.push((name.clone(), 0));
+                    0
+                }
+            };
+            header = format!("{name}[{n}]");
+            keyed = None;
+        } else if let Some(name) = t.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            header = name.trim().to_owned();
+            keyed = None;
+        } else {
+            let upto = if offset == start { at - start } else { line.len() };
+            let keys = keys_before(&line[..upto.min(line.len())]);
+            if !keys.is_empty() {
+                keyed = Some((offset, keys));
+            }
+        }
+    }
+    let mut path: Vec<String> = Vec::new();
+    if !header.is_empty() {
+        path.push(header);
+    }
+    // The item's own line, or (inside a value spanning lines) the last key before it.
+    if let Some((_, keys)) = keyed {
+        path.extend(keys);
+    }
+    path.join(".")
+}
+
+/// Each line of `text` with its byte offset.
+fn line_starts(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let mut offset = 0;
+    text.split('\n').map(move |line| {
+        let at = offset;
+        offset += line.len() + 1;
+        (at, line)
+    })
+}
+
+/// The keys open at the end of `line`: those of the inline tables not yet
+/// closed, then the key whose value it is in (strings and comments skipped).
+fn keys_before(line: &str) -> Vec<String> {
+    let mut open: Vec<String> = Vec::new();
+    let (mut word, mut current) = (String::new(), None::<String>);
+    let mut chars = line.chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' | '\'' => {
+                for d in chars.by_ref() {
+                    if d == c {
+                        break;
+                    }
+                }
+            }
+            '#' => break,
+            '=' => current = Some(std::mem::take(&mut word)),
+            '{' => {
+                if let Some(k) = current.take() {
+                    open.push(k);
+                }
+                word.clear();
+            }
+            '}' => {
+                open.pop();
+                current = None;
+                word.clear();
+            }
+            ',' => {
+                current = None;
+                word.clear();
+            }
+            c if c.is_alphanumeric() || c == '_' || c == '-' || c == '.' => word.push(c),
+            _ => {
+                if !word.is_empty() && current.is_none() {
+                    // A bare key ends at the space before `=`.
+                    continue;
+                }
+                word.clear();
+            }
+        }
+    }
+    open.extend(current);
+    open
 }
 
 /// A message with its line breaks folded into "; ".
