@@ -3,7 +3,7 @@
 //!
 //!     cargo bench --bench capture
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use homing_capture::decode::{packed, Decoder};
 use homing_capture::synthetic::Scene;
 use homing_core::{to_gray, FrameMut, PackedFrame, PixelFormat};
@@ -64,5 +64,11 @@ fn decode(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, decode);
+// What `criterion_group!` would generate, written out: the macro's function is
+// an undocumented `pub fn`, which the workspace's `missing_docs` lint refuses.
+/// The benches, with criterion's default settings and the command line's.
+fn benches() {
+    decode(&mut Criterion::default().configure_from_args());
+}
+
 criterion_main!(benches);

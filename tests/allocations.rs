@@ -26,6 +26,11 @@ fn count() {
     let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
 }
 
+#[allow(
+    unsafe_code,
+    reason = "a counting global allocator: GlobalAlloc is an unsafe trait, and it forwards to \
+              the system allocator's unsafe methods"
+)]
 // SAFETY: forwards every call unchanged to the system allocator; the counter
 // is a const-initialised thread-local `Cell`, which allocates nothing.
 unsafe impl GlobalAlloc for Counting {
@@ -191,6 +196,10 @@ impl Driver for Steady {
         Ok(placement.offset as usize)
     }
 
+    #[allow(
+        unsafe_code,
+        reason = "Driver::bytes is an unsafe method; this fake's buffers are its own vectors"
+    )]
     unsafe fn bytes<'a>(&'a self, map: &'a usize) -> &'a [u8] {
         &self.buffers[*map]
     }

@@ -38,8 +38,6 @@
 //! }
 //! # }
 //! ```
-#![deny(unsafe_code)]
-#![warn(missing_docs)]
 
 pub mod camera;
 pub mod decode;

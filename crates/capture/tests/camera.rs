@@ -180,6 +180,10 @@ impl Driver for Fake {
         })
     }
 
+    #[allow(
+        unsafe_code,
+        reason = "Driver::bytes is an unsafe method; this fake's buffers are its own vectors"
+    )]
     unsafe fn bytes<'a>(&'a self, map: &'a FakeMap) -> &'a [u8] {
         if self.driver_owns[map.index] || self.ready.iter().any(|f| f.index == map.index) {
             self.counts.bad_reads.set(self.counts.bad_reads.get() + 1);

@@ -29,8 +29,6 @@
 //! into the median's AVX2 build once the CPU has reported AVX2
 //! (`median/mod.rs`).
 #![no_std]
-#![deny(unsafe_code)]
-#![warn(missing_docs)]
 
 pub mod detect;
 mod error;

@@ -15,6 +15,11 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+#[allow(
+    unsafe_code,
+    reason = "a counting global allocator: GlobalAlloc is an unsafe trait, and it forwards to \
+              the system allocator's unsafe methods"
+)]
 // SAFETY: forwards every call unchanged to the system allocator; the counter
 // is a static atomic, which allocates nothing.
 unsafe impl GlobalAlloc for Counting {

@@ -63,7 +63,11 @@ pub trait Driver {
     /// The buffer must not be queued (given to the driver, which may write into
     /// it) while the returned slice lives: it must have been dequeued, or never
     /// queued, and not queued again since.
-    #[allow(unsafe_code)]
+    #[allow(
+        unsafe_code,
+        reason = "V4L2 kernel interface: a mapped buffer is memory the driver writes into \
+                  while it is queued, which only the caller can rule out"
+    )]
     unsafe fn bytes<'a>(&'a self, map: &'a Self::Map) -> &'a [u8];
     /// Gives buffer `index` to the driver to fill (VIDIOC_QBUF).
     fn queue(&mut self, index: u32) -> io::Result<()>;

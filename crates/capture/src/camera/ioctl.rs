@@ -2,7 +2,6 @@
 //! with the argument struct the kernel expects for it: a request can only be
 //! issued through its [`Request`] impl, so it cannot meet the wrong struct.
 //! (Format negotiation goes through the `v4l` crate's own safe wrappers.)
-#![allow(unsafe_code)]
 
 use std::ffi::{c_int, c_void};
 use std::io;
@@ -22,6 +21,11 @@ const FLAG_ERROR: u32 = 0x40; // V4L2_BUF_FLAG_ERROR
 /// # Safety
 /// `Arg` must be the struct the kernel's handler for `CODE` expects (its size
 /// is encoded in the code, and the kernel reads and writes that many bytes).
+#[allow(
+    unsafe_code,
+    reason = "V4L2 kernel interface: the kernel reads and writes the argument struct whose size \
+              the request code encodes, so pairing them is a promise"
+)]
 unsafe trait Request {
     /// The request code.
     const CODE: vidioc::_IOC_TYPE;
@@ -34,6 +38,10 @@ macro_rules! request {
     ($name:ident = $code:ident, $arg:ty) => {
         #[doc = concat!("`", stringify!($code), "`.")]
         enum $name {}
+        #[allow(
+            unsafe_code,
+            reason = "V4L2 kernel interface: pairs a request code with its argument struct"
+        )]
         // SAFETY: the argument type is the one the kernel's videodev2.h gives
         // for this request, as the `v4l` crate's bindgen generated it.
         unsafe impl Request for $name {
@@ -52,6 +60,7 @@ request!(StreamOn = VIDIOC_STREAMON, c_int);
 request!(StreamOff = VIDIOC_STREAMOFF, c_int);
 
 /// Issues request `R` on `device` with `arg`.
+#[allow(unsafe_code, reason = "V4L2 kernel interface: the ioctl system call")]
 fn ioctl<R: Request>(device: &v4l::Device, arg: &mut R::Arg) -> io::Result<()> {
     // SAFETY: `arg` is a live, exclusively borrowed `R::Arg`, the type the
     // kernel expects for `R::CODE` (the `Request` impl's contract), so it reads
@@ -67,6 +76,10 @@ fn ioctl<R: Request>(device: &v4l::Device, arg: &mut R::Arg) -> io::Result<()> {
 
 /// An all-zero `v4l2_buffer` for the capture queue with mmap memory.
 fn buffer(index: u32) -> v4l2_buffer {
+    #[allow(
+        unsafe_code,
+        reason = "V4L2 kernel interface: the bindings' C struct has no Default"
+    )]
     // SAFETY: v4l2_buffer is a plain C struct of integers, a timeval and unions
     // of integers and pointers; all-zero bytes are a valid value of each.
     let mut b: v4l2_buffer = unsafe { std::mem::zeroed() };
@@ -78,6 +91,10 @@ fn buffer(index: u32) -> v4l2_buffer {
 
 /// VIDIOC_REQBUFS: asks for `count` mmap capture buffers; how many were granted.
 pub(super) fn request_buffers(device: &v4l::Device, count: u32) -> io::Result<u32> {
+    #[allow(
+        unsafe_code,
+        reason = "V4L2 kernel interface: the bindings' C struct has no Default"
+    )]
     // SAFETY: v4l2_requestbuffers is a plain C struct of integers.
     let mut req: v4l2_requestbuffers = unsafe { std::mem::zeroed() };
     req.count = count;
@@ -91,6 +108,10 @@ pub(super) fn request_buffers(device: &v4l::Device, count: u32) -> io::Result<u3
 pub(super) fn query_buffer(device: &v4l::Device, index: u32) -> io::Result<Placement> {
     let mut desc = buffer(index);
     ioctl::<QueryBuffer>(device, &mut desc)?;
+    #[allow(
+        unsafe_code,
+        reason = "V4L2 kernel interface: reads the union member the kernel filled"
+    )]
     // SAFETY: for mmap memory the kernel fills the `offset` member of the union.
     let offset = unsafe { desc.m.offset };
     Ok(Placement {

@@ -258,7 +258,11 @@ impl<D: Driver> Deref for Dequeued<'_, D> {
         let Some(map) = self.stream.maps.get(self.filled.index) else {
             return &[];
         };
-        #[allow(unsafe_code)]
+        #[allow(
+            unsafe_code,
+            reason = "V4L2 kernel interface: reads a mapped buffer, which the guard owns \
+                      (not queued) while the slice lives"
+        )]
         // SAFETY: a `Dequeued` holds only a buffer the driver held and handed
         // over (`take` checks `queued`), and gives it back only in `newest` or
         // `drop`, which take `&mut self`: while this `&self` slice lives, the

@@ -7,7 +7,6 @@
 //! buffers instead of `bytesused`. Here buffer ownership is the business of
 //! [`super::Stream`], a timeout restarts the stream, frames are cut to
 //! `bytesused`, and stopping ignores errors from a vanished device.
-#![allow(unsafe_code)]
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -33,6 +32,10 @@ pub struct Mapped {
     len: usize,
 }
 
+#[allow(
+    unsafe_code,
+    reason = "V4L2 kernel interface: an mmap'd driver buffer is a raw pointer, not Send by itself"
+)]
 // SAFETY: a `Mapped` owns its mapping outright (nothing else unmaps it, and
 // it is unmapped once, on drop); the mapping is plain shared memory, not tied
 // to the thread that mapped it, so it may move to another thread. Its bytes
@@ -42,6 +45,7 @@ unsafe impl Send for Mapped {}
 
 impl Drop for Mapped {
     fn drop(&mut self) {
+        #[allow(unsafe_code, reason = "V4L2 kernel interface: unmaps a driver buffer")]
         // SAFETY: `ptr` and `len` are exactly what mmap returned and was
         // asked for in `V4l2::map`, and this is the one place it is unmapped;
         // `Driver::bytes` borrows the `Mapped`, so no slice into it outlives this.
@@ -140,6 +144,7 @@ impl Driver for V4l2 {
     fn map(&mut self, placement: Placement) -> io::Result<Mapped> {
         let fd = self.device()?.handle().fd();
         let len = placement.length as usize;
+        #[allow(unsafe_code, reason = "V4L2 kernel interface: maps a driver buffer")]
         // SAFETY: maps `len` bytes of the open device at the offset the driver
         // gave; the kernel checks both against the buffer and fails otherwise.
         // The result is owned by the `Mapped`, which unmaps it once.
@@ -158,6 +163,10 @@ impl Driver for V4l2 {
         Ok(Mapped { ptr, len })
     }
 
+    #[allow(
+        unsafe_code,
+        reason = "V4L2 kernel interface: the bytes of a mapped driver buffer"
+    )]
     unsafe fn bytes<'a>(&'a self, map: &'a Mapped) -> &'a [u8] {
         // SAFETY: the mapping is `len` readable bytes and stays mapped while
         // `map` is borrowed; the caller guarantees the driver does not write

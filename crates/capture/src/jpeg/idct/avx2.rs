@@ -18,7 +18,12 @@ impl Avx2 {
 impl Transform for Avx2 {
     #[inline]
     fn samples(self, coef: &[i32; 64]) -> [[u8; 8]; 8] {
-        #[allow(unsafe_code)]
+        #[allow(
+            unsafe_code,
+            reason = "calls the AVX2 IDCT (a target_feature fn) behind the token only run-time \
+                      detection makes: measured 1.0 against 1.4 ms per clean 640x480 MJPEG frame \
+                      and 2.5 against 2.9 ms per noisy one with the scalar IDCT (bench capture)"
+        )]
         // SAFETY: an `Avx2` exists only once `detect` saw the CPU report AVX2,
         // the one requirement of this `target_feature` function.
         unsafe {

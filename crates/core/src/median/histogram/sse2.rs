@@ -21,7 +21,12 @@ use super::{Bins, Counts};
 /// Runs SSE2 intrinsics, which are `unsafe` to call outside `#[target_feature]` code.
 macro_rules! sse2 {
     ($e:expr) => {{
-        #[allow(unsafe_code)]
+        #[allow(
+            unsafe_code,
+            reason = "SSE2 intrinsics for the histogram's window counts: measured 102 against \
+                      112 instructions per pixel at k = 11 (qemu-x86_64) and about 8 % faster \
+                      than byte arrays"
+        )]
         // SAFETY: SSE2 is in the x86-64 baseline (every x86-64 CPU has it and
         // this build assumes it), and every pointer passed below is to a live
         // 16-byte array, read or written unaligned.
