@@ -1,5 +1,11 @@
-//! A panic in any thread writes STOP before anything else runs (own test binary:
-//! the panic hook is process-wide).
+//! A panic in any thread writes STOP before anything else runs.
+//!
+//! Its own test binary, because the panic hook is process-wide and this test
+//! replaces it for good: its hook (which does not call the default one) and
+//! the fail-safe's, chained on it, stay installed and run on every panic in
+//! the process. In a shared binary another test's panic (any failing assert)
+//! would trip this test's fail-safe and overwrite what its hook saw, and its
+//! message would not be printed.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;

@@ -1,5 +1,10 @@
-//! SIGTERM, SIGINT and SIGHUP stop the motors and latch the fail-safe (own test
-//! binary: signal handling is process-wide).
+//! SIGTERM, SIGINT and SIGHUP stop the motors and latch the fail-safe.
+//!
+//! Its own test binary, because signals and their handlers are process-wide:
+//! the test raises real SIGTERM, SIGINT and SIGHUP at its own process, which
+//! reach every fail-safe in it that handles signals, and a tripped fail-safe's
+//! signal thread ends the process with `std::process::exit(0)` on a second
+//! signal: in a shared binary the other tests would end unreported, and pass.
 
 use std::time::{Duration, Instant};
 
