@@ -27,6 +27,9 @@ the compiler knows the rows do not overlap and vectorises the loop.
 
     python3 scripts/median-networks.py
     cargo fmt
+
+scripts/check-median-networks (run by CI) checks that the committed files are
+what this generates.
 """
 
 import contextlib
