@@ -5,12 +5,11 @@
 
 use std::io::{BufWriter, Write};
 
+use homing_capture::jpeg::encode_gray;
 use homing_capture::{ErrorKind, FrameSource};
 use homing_core::Command;
 use homing_drive::Motors;
 use homing_robot::sim::{self, Sim};
-use image::codecs::jpeg::JpegEncoder;
-use image::ExtendedColorType;
 
 use crate::args::RecordArgs;
 use crate::error::CliError;
@@ -41,6 +40,7 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     let file = std::fs::File::create(&a.out).map_err(write_error)?;
     let mut out = BufWriter::new(file);
     let mut buf = Vec::new();
+    let mut jpeg = Vec::new();
     let (mut stored, mut tries) = (0u64, 0u64);
     while stored < a.frames && tries < a.frames.saturating_mul(4) {
         tries += 1;
@@ -56,20 +56,18 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
             },
         };
         let info = captured.info;
-        JpegEncoder::new_with_quality(&mut out, QUALITY)
-            .encode(
-                captured.bytes(),
-                info.width as u32,
-                info.height as u32,
-                ExtendedColorType::L8,
-            )
-            .map_err(|e| {
-                CliError::Runtime(format!(
-                    "{}: cannot encode frame {}: {e}",
-                    a.out.display(),
-                    info.sequence
-                ))
-            })?;
+        jpeg.clear();
+        encode_gray(
+            captured.bytes(),
+            info.width,
+            info.height,
+            QUALITY,
+            &mut jpeg,
+        )
+        .map_err(|e| {
+            CliError::Runtime(format!("{}: frame {}: {e}", a.out.display(), info.sequence))
+        })?;
+        out.write_all(&jpeg).map_err(write_error)?;
         stored += 1;
     }
     out.flush().map_err(write_error)?;

@@ -703,11 +703,23 @@ fn run_tells_systemd_it_is_ready_alive_and_stopping() {
     socket
         .set_read_timeout(Some(std::time::Duration::from_secs(30)))
         .unwrap();
-    let out = command(&["run", "--source", "fixtures/target.png", "--quiet", "--window", "41x41"])
-        .env("NOTIFY_SOCKET", &path)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = command(&[
+        "run",
+        "--source",
+        "fixtures/target.png",
+        "--quiet",
+        "--window",
+        "41x41",
+    ])
+    .env("NOTIFY_SOCKET", &path)
+    .output()
+    .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let mut said = Vec::new();
     let mut buf = [0u8; 64];
     socket.set_nonblocking(true).unwrap();

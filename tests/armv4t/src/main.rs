@@ -5,7 +5,7 @@
 
 use core::arch::asm;
 use homing_core::{
-    majority, median, negate_in_place, threshold, to_gray, Frame, FrameMut, PackedFrame,
+    majority, median, negate_in_place, threshold, to_gray, FrameMut, FrameRef, PackedFrame,
     PixelFormat,
 };
 

@@ -68,9 +68,10 @@ fn decode(
     if bytes.starts_with(&[0xFF, 0xD8]) {
         match decoder.jpeg(bytes, out) {
             Ok(size) => return Ok(size),
-            // A kind the camera decoder leaves out: the `image` crate may read it.
-            Err(JpegError::Unsupported(_)) => {}
-            Err(damaged) => return Err(Corruption::Jpeg(damaged)),
+            // A kind the camera decoder leaves out: the `image` crate may read
+            // it, in builds that have its JPEG decoder (feature `jpeg-files`).
+            Err(JpegError::Unsupported(_)) if cfg!(feature = "jpeg-files") => {}
+            Err(e) => return Err(Corruption::Jpeg(e)),
         }
     }
     let img = image::load_from_memory(bytes).map_err(Corruption::Image)?;

@@ -10,9 +10,9 @@ use super::tables::{AC_LUMA, DC_LUMA, ZIGZAG};
 
 /// The standard luminance quantisation table (Annex K.1), natural order.
 const LUMA_QUANT: [u16; 64] = [
-    16, 11, 10, 16, 24, 40, 51, 61, 12, 12, 14, 19, 26, 58, 60, 55, 14, 13, 16, 24, 40, 57, 69,
-    56, 14, 17, 22, 29, 51, 87, 80, 62, 18, 22, 37, 56, 68, 109, 103, 77, 24, 35, 55, 64, 81, 104,
-    113, 92, 49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99,
+    16, 11, 10, 16, 24, 40, 51, 61, 12, 12, 14, 19, 26, 58, 60, 55, 14, 13, 16, 24, 40, 57, 69, 56,
+    14, 17, 22, 29, 51, 87, 80, 62, 18, 22, 37, 56, 68, 109, 103, 77, 24, 35, 55, 64, 81, 104, 113,
+    92, 49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99,
 ];
 
 /// Why a frame could not be encoded.
@@ -145,11 +145,7 @@ pub fn encode_gray(
     header(out, width, height, &quant);
     let (dc, ac) = (codes(&DC_LUMA), codes(&AC_LUMA));
     let cos = dct_table();
-    let mut bits = BitWriter {
-        out,
-        acc: 0,
-        n: 0,
-    };
+    let mut bits = BitWriter { out, acc: 0, n: 0 };
     let mut previous = 0i32;
     let mut block = [0f32; 64];
     for by in (0..height).step_by(8) {
@@ -223,7 +219,11 @@ fn header(out: &mut Vec<u8>, width: usize, height: usize, quant: &[u16; 64]) {
 /// `cos((2x + 1) u π / 16)` scaled by the DCT's `c(u) / 2`, as [u][x].
 fn dct_table() -> [[f32; 8]; 8] {
     core::array::from_fn(|u| {
-        let c = if u == 0 { std::f32::consts::FRAC_1_SQRT_2 } else { 1.0 };
+        let c = if u == 0 {
+            std::f32::consts::FRAC_1_SQRT_2
+        } else {
+            1.0
+        };
         core::array::from_fn(|x| {
             0.5 * c * (((2 * x + 1) as f32) * u as f32 * std::f32::consts::PI / 16.0).cos()
         })

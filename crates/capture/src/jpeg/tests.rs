@@ -1,7 +1,5 @@
 //! Unit tests of the decoder's parts: the tables and the IDCT builds.
 
-use super::idct::scalar::Scalar;
-use super::idct::Transform;
 use super::tables::*;
 use super::Jpeg;
 
@@ -20,6 +18,8 @@ fn zigzag_is_the_standard_order() {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn avx2_idct_equals_the_scalar_one() {
+    use super::idct::scalar::Scalar;
+    use super::idct::Transform;
     let Some(avx2) = super::idct::avx2::Avx2::detect() else {
         return;
     };

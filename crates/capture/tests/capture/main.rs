@@ -4,4 +4,5 @@
 
 mod camera;
 mod decode;
+mod encode;
 mod sources;

@@ -313,7 +313,10 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Config
         let at = e.span().map(|s| s.start);
         ConfigError {
             line: at.map(line_of),
-            ..ConfigError::new(at.map_or(String::new(), |at| key_path(text, at)), one_line(e.message()))
+            ..ConfigError::new(
+                at.map_or(String::new(), |at| key_path(text, at)),
+                one_line(e.message()),
+            )
         }
     })
 }
@@ -347,7 +350,11 @@ fn key_path(text: &str, at: usize) -> String {
             header = name.trim().to_owned();
             keyed = None;
         } else {
-            let upto = if offset == start { at - start } else { line.len() };
+            let upto = if offset == start {
+                at - start
+            } else {
+                line.len()
+            };
             let keys = keys_before(&line[..upto.min(line.len())]);
             if !keys.is_empty() {
                 keyed = Some((offset, keys));
