@@ -1,8 +1,10 @@
 //! The steady-state loop allocates nothing, telemetry included: the
 //! simulated robot runs 1 000 frames after warming up under a global
 //! allocator that counts every allocation in every thread (the fail-safe's
-//! watchdog too), and the count must not move. Its own binary, so nothing
-//! else runs while it counts.
+//! watchdog too), and the count must not move. Its own binary without the
+//! test harness (`harness = false`), so no other thread runs while it counts:
+//! libtest's own thread allocates to report a test running over 60 seconds,
+//! as this one does under qemu.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -42,13 +44,20 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[test]
+fn main() {
+    a_thousand_frames_of_the_loop_allocate_nothing();
+    println!("a thousand frames of the loop allocate nothing: ok");
+}
+
 fn a_thousand_frames_of_the_loop_allocate_nothing() {
     // Search, tracking, band changes, arrival and then standing at the
     // object, telemetry written to a file all along.
     let path = std::env::temp_dir().join(format!("homing-alloc-{}.jsonl", std::process::id()));
     let file = std::fs::File::create(&path).unwrap();
-    let sim = Sim::new(Scenario::built_in("straight").unwrap()).unwrap();
+    // The default scenario at 320x240 (fixtures/sim/small.toml), so that the
+    // emulated ARM runs in CI stay short; the frame size does not matter here.
+    let small = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/sim/small.toml");
+    let sim = Sim::new(Scenario::load(std::path::Path::new(small)).unwrap()).unwrap();
     let mut robot = Robot::new(
         sim.camera(),
         sim.motors(),

@@ -50,10 +50,13 @@ fn every_built_in_scenario_is_reached() {
     }
 }
 
+/// The default scenario at 320x240, on every target CI runs (the full
+/// suite above runs on the host).
 #[test]
-fn the_default_scenario_is_reached_everywhere() {
+fn the_small_scenario_is_reached_everywhere() {
+    let small = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/sim/small.toml");
     let r = simulate(
-        Scenario::built_in("straight").unwrap(),
+        Scenario::load(std::path::Path::new(small)).unwrap(),
         &RobotConfig::default(),
         quiet(),
         Telemetry::none(),
