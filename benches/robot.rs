@@ -9,6 +9,8 @@
 //!     cargo bench --bench robot
 
 use criterion::{criterion_main, Criterion};
+
+mod common;
 use homing_capture::FrameSource;
 use homing_core::{majority, FrameMut, FrameRef};
 use homing_robot::sim::{Scenario, Sim};
@@ -65,14 +67,9 @@ fn stages(c: &mut Criterion) {
 
 // What `criterion_group!` would generate, written out: the macro's function is
 // an undocumented `pub fn`, which the workspace's `missing_docs` lint refuses.
-/// The benches, with 0.5 s of warm-up and 2 s of measurement each, then the
-/// command line's settings.
+/// The benches, with the settings they share.
 fn benches() {
-    let mut criterion = Criterion::default()
-        .warm_up_time(std::time::Duration::from_millis(500))
-        .measurement_time(std::time::Duration::from_secs(2))
-        .configure_from_args();
-    stages(&mut criterion);
+    stages(&mut common::criterion());
 }
 
 criterion_main!(benches);

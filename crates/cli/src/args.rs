@@ -74,22 +74,16 @@ pub struct TuneArgs {
     pub angles: Option<Vec<i32>>,
 }
 
-/// `homing run`.
+/// What `run` and `sim` share: the config, telemetry and when to stop.
 #[derive(Debug, Args)]
-pub struct RunArgs {
-    /// Robot config file (TOML).
+pub struct LoopArgs {
+    /// Robot config file (TOML); for `sim`, its [camera] and [motors] are the simulator's own.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// A camera, a video (.avi, .mjpeg), an image file or a folder [default: [camera] device].
-    #[arg(long)]
-    pub source: Option<String>,
-    /// Print the motor commands instead of driving the GPIO lines.
-    #[arg(long)]
-    pub dry_run: bool,
     /// Write one JSON record per frame to this file (- for stdout).
     #[arg(long, value_name = "PATH")]
     pub telemetry: Option<PathBuf>,
-    /// Stop after this many frames.
+    /// Stop after this many frames [sim: default the scenario's budget].
     #[arg(long)]
     pub frames: Option<u64>,
     /// Go on after reaching the object (motors stopped) until the frame limit.
@@ -102,24 +96,25 @@ pub struct RunArgs {
     pub tune: TuneArgs,
 }
 
+/// `homing run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A camera, a video (.avi, .mjpeg), an image file or a folder [default: [camera] device].
+    #[arg(long)]
+    pub source: Option<String>,
+    /// Print the motor commands instead of driving the GPIO lines.
+    #[arg(long)]
+    pub dry_run: bool,
+    #[command(flatten)]
+    pub run: LoopArgs,
+}
+
 /// `homing sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// A built-in scenario, a scenario file, or all (every built-in one).
     #[arg(long, default_value = "straight")]
     pub scenario: String,
-    /// Robot config file (TOML); its [camera] and [motors] are the simulator's own.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Write one JSON record per frame to this file (- for stdout).
-    #[arg(long, value_name = "PATH")]
-    pub telemetry: Option<PathBuf>,
-    /// Frame limit [default: the scenario's budget].
-    #[arg(long)]
-    pub frames: Option<u64>,
-    /// Go on after reaching the object (motors stopped) until the frame limit.
-    #[arg(long)]
-    pub keep_running: bool,
     /// The noise seed [default: the scenario's].
     #[arg(long)]
     pub seed: Option<u64>,
@@ -129,11 +124,8 @@ pub struct SimArgs {
     /// Print one JSON object per scenario.
     #[arg(long)]
     pub json: bool,
-    /// No status line on stderr each second.
-    #[arg(long)]
-    pub quiet: bool,
     #[command(flatten)]
-    pub tune: TuneArgs,
+    pub run: LoopArgs,
 }
 
 /// `homing record`.

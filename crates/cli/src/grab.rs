@@ -2,12 +2,12 @@
 
 use std::time::Instant;
 
-use homing_capture::{ErrorKind, FrameSource};
 use serde_json::json;
 
 use crate::args::GrabArgs;
 use crate::error::CliError;
-use crate::{load, source};
+use crate::load;
+use crate::source::{self, Next};
 
 /// Reads up to `a.frames` frames; per-frame trouble (timeouts, corrupt frames,
 /// a camera unplugged) is reported and reading goes on.
@@ -22,18 +22,13 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
     let (mut got, mut failed) = (0u64, 0u64);
     while got + failed < a.frames {
         let start = Instant::now();
-        let captured = match source.next_frame(&mut buf) {
-            Ok(captured) => captured,
-            Err(e) => match e.kind() {
-                ErrorKind::End => break,
-                // Retry: the source waits with backoff itself before trying again.
-                ErrorKind::Skip | ErrorKind::Retry => {
-                    eprintln!("homing: {e}");
-                    failed += 1;
-                    continue;
-                }
-                _ => return Err(CliError::Runtime(e.to_string())),
-            },
+        let captured = match source::next(&mut source, &mut buf)? {
+            Next::Frame(captured) => captured,
+            Next::Missed => {
+                failed += 1;
+                continue;
+            }
+            Next::End => break,
         };
         let info = captured.info;
         let us = start.elapsed().as_secs_f64() * 1e6;

@@ -18,12 +18,12 @@ mod error;
 mod filter;
 mod grab;
 mod load;
+mod looping;
 mod motors;
 mod record;
 mod run;
 mod sim;
 mod source;
-mod telemetry;
 
 use clap::Parser;
 use error::CliError;

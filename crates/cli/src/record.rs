@@ -6,14 +6,14 @@
 use std::io::{BufWriter, Write};
 
 use homing_capture::jpeg::encode_gray;
-use homing_capture::{ErrorKind, FrameSource};
+use homing_capture::FrameSource;
 use homing_core::Command;
 use homing_drive::Motors;
 use homing_robot::sim::{self, Sim};
 
 use crate::args::RecordArgs;
 use crate::error::CliError;
-use crate::source;
+use crate::source::{self, Next};
 
 /// JPEG quality of the stored frames.
 const QUALITY: u8 = 90;
@@ -44,16 +44,10 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     let (mut stored, mut tries) = (0u64, 0u64);
     while stored < a.frames && tries < a.frames.saturating_mul(4) {
         tries += 1;
-        let captured = match source.next_frame(&mut buf) {
-            Ok(captured) => captured,
-            Err(e) => match e.kind() {
-                ErrorKind::End => break,
-                ErrorKind::Skip | ErrorKind::Retry => {
-                    eprintln!("homing: {e}");
-                    continue;
-                }
-                _ => return Err(CliError::Runtime(e.to_string())),
-            },
+        let captured = match source::next(&mut *source, &mut buf)? {
+            Next::Frame(captured) => captured,
+            Next::Missed => continue,
+            Next::End => break,
         };
         let info = captured.info;
         jpeg.clear();

@@ -6,19 +6,16 @@ use std::time::Duration;
 use homing_drive::failsafe::DEFAULT_DEADMAN;
 use homing_drive::{DryRun, Motors};
 use homing_robot::target::Shape;
-use homing_robot::{Options, Robot, Telemetry};
+use homing_robot::{Options, Robot};
 
 use crate::args::RunArgs;
 use crate::error::CliError;
-use crate::{config, source, telemetry};
+use crate::{looping, source};
 
 /// Runs the loop until the object is reached, the input ends, the frame
 /// limit, or a signal; the motors are stopped on every way out.
 pub fn run(a: &RunArgs) -> Result<(), CliError> {
-    let config = config::load(a.config.as_deref(), &a.tune)?;
-    if a.frames == Some(0) {
-        return Err(CliError::Usage("--frames must be at least 1".into()));
-    }
+    let (config, options) = looping::setup(&a.run, false)?;
     let shape = match &config.target.mask {
         Some(path) => Some(Shape::load(path).map_err(CliError::from)?),
         None => None,
@@ -40,18 +37,11 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         .motors
         .as_ref()
         .map_or(DEFAULT_DEADMAN, |m| m.deadman());
-    let telemetry = match &a.telemetry {
-        Some(path) => Telemetry::to(telemetry::open(path)?),
-        None => Telemetry::none(),
-    };
+    let telemetry = looping::telemetry(&a.run)?;
     let options = Options {
-        frames: a.frames,
-        keep_running: a.keep_running,
-        quiet: a.quiet,
         // A file is replayed at the camera's nominal rate, whatever its pace.
         period: (!live).then(|| Duration::from_secs_f64(1.0 / config.camera.fps as f64)),
-        median: a.tune.median,
-        min_count: a.tune.min_count,
+        ..options
     };
     let mut robot = Robot::new(source, motors, deadman, config, shape, telemetry, options)
         .map_err(|e| CliError::Runtime(e.to_string()))?;

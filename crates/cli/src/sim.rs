@@ -1,25 +1,21 @@
 //! `homing sim`: the robot in a simulated world, one scenario or all.
 
 use homing_robot::sim::{self, scenario::BUILT_IN, simulate, Scenario, SimResult};
-use homing_robot::{Options, Telemetry};
 use serde_json::json;
 
 use crate::args::SimArgs;
 use crate::error::CliError;
-use crate::{config, telemetry};
+use crate::looping;
 
 /// Runs the scenario(s) and prints how each went; fails unless every one
 /// reached its object.
 pub fn run(a: &SimArgs) -> Result<(), CliError> {
-    let config = config::load(a.config.as_deref(), &a.tune)?;
     let all = a.scenario == "all";
-    if all && a.telemetry.is_some() {
+    let (config, options) = looping::setup(&a.run, all || a.json)?;
+    if all && a.run.telemetry.is_some() {
         return Err(CliError::Usage(
             "--telemetry records one scenario: name it with --scenario".into(),
         ));
-    }
-    if a.frames == Some(0) {
-        return Err(CliError::Usage("--frames must be at least 1".into()));
     }
     let scenarios: Vec<Scenario> = if all {
         BUILT_IN
@@ -44,18 +40,7 @@ pub fn run(a: &SimArgs) -> Result<(), CliError> {
         if let Some(seed) = a.seed {
             scenario.seed = seed;
         }
-        let telemetry = match &a.telemetry {
-            Some(path) => Telemetry::to(telemetry::open(path)?),
-            None => Telemetry::none(),
-        };
-        let options = Options {
-            frames: a.frames,
-            keep_running: a.keep_running,
-            quiet: a.quiet || all || a.json,
-            period: None,
-            median: a.tune.median,
-            min_count: a.tune.min_count,
-        };
+        let telemetry = looping::telemetry(&a.run)?;
         let record = a.record.as_ref().map(|dir| {
             if all {
                 dir.join(&scenario.name)

@@ -3,7 +3,7 @@
 use std::time::Duration;
 
 use homing_capture::camera::parse_format;
-use homing_capture::{CameraConfig, Source};
+use homing_capture::{CameraConfig, Captured, ErrorKind, FrameSource, Source};
 
 use crate::args::SourceArgs;
 use crate::error::CliError;
@@ -48,4 +48,34 @@ pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Source, 
         }
     }
     Ok(source)
+}
+
+/// The next frame of a source, for the commands that read frames one by one.
+pub enum Next<'b> {
+    /// A frame.
+    Frame(Captured<'b>),
+    /// A frame was lost (corrupt, a timeout, the camera away): said on stderr.
+    Missed,
+    /// The source has no more frames.
+    End,
+}
+
+/// Reads the next frame of `source` into `buf`; an error that ends the source
+/// is a runtime error.
+pub fn next<'b, S: FrameSource + ?Sized>(
+    source: &mut S,
+    buf: &'b mut Vec<u8>,
+) -> Result<Next<'b>, CliError> {
+    match source.next_frame(buf) {
+        Ok(captured) => Ok(Next::Frame(captured)),
+        Err(e) => match e.kind() {
+            ErrorKind::End => Ok(Next::End),
+            // Retry: the source waits with backoff itself before trying again.
+            ErrorKind::Skip | ErrorKind::Retry => {
+                eprintln!("homing: {e}");
+                Ok(Next::Missed)
+            }
+            _ => Err(CliError::Runtime(e.to_string())),
+        },
+    }
 }
