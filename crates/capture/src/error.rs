@@ -281,15 +281,17 @@ impl fmt::Display for CaptureError {
                 "{}: permission denied (for a camera: add the user to group \"video\")",
                 path.display()
             ),
+            CaptureError::NoFormat { device, offered } if offered.is_empty() => write!(
+                f,
+                "{}: not a V4L2 camera: it offers no video formats at all (`homing devices` lists the cameras)",
+                device.display()
+            ),
             CaptureError::NoFormat { device, offered } => {
                 write!(
                     f,
                     "{}: the camera offers none of the formats homing reads (GREY, YUYV, UYVY, MJPG); it offers ",
                     device.display()
                 )?;
-                if offered.is_empty() {
-                    f.write_str("nothing")?;
-                }
                 for (i, fourcc) in offered.iter().enumerate() {
                     let comma = if i > 0 { ", " } else { "" };
                     write!(f, "{comma}{}", String::from_utf8_lossy(fourcc))?;
@@ -301,7 +303,7 @@ impl fmt::Display for CaptureError {
                 if let Some(n) = frame {
                     write!(f, " frame {n}")?;
                 }
-                write!(f, ": corrupt frame skipped: {cause}")
+                write!(f, ": damaged: {cause}")
             }
             CaptureError::NotVideo { path } => write!(
                 f,

@@ -4,7 +4,7 @@
 //! as a stream, one frame at a time, into buffers reused across frames.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, ErrorKind, Read};
+use std::io::{BufRead, BufReader, ErrorKind, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -32,15 +32,35 @@ pub enum VideoError {
         /// Bytes the file had.
         got: u64,
     },
-    /// A raw stream's next frame does not start with SOI (FF D8).
-    NoStart([u8; 2]),
     /// A byte where a JPEG marker should be.
     Marker(u8),
     /// A JPEG segment length below 2.
     SegmentLength(u16),
     /// The file ends inside a JPEG.
     Truncated,
+    /// A frame chunk claims more than [`MAX_FRAME_BYTES`].
+    TooLarge {
+        /// Bytes the chunk claims.
+        claimed: u64,
+    },
+    /// The AVI's index (`idx1`), after the frames, is cut short.
+    Index {
+        /// Bytes the index claims.
+        needed: u64,
+        /// Bytes the file had.
+        got: u64,
+    },
+    /// Bytes that are not a JPEG stood between two frames of a raw stream.
+    Junk {
+        /// How many were skipped.
+        skipped: u64,
+    },
 }
+
+/// The largest frame chunk read, bytes (an 8192×8192 JPEG at high quality
+/// fits); a larger claim is an error before anything is allocated, and a
+/// chunk's buffer grows only as its bytes really arrive from the file.
+pub const MAX_FRAME_BYTES: u64 = 64 << 20;
 
 /// An AVI header that can be cut short.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -67,12 +87,21 @@ impl std::fmt::Display for VideoError {
                 f,
                 "truncated: the frame chunk needs {needed} bytes, the file has {got}"
             ),
-            VideoError::NoStart([a, b]) => {
-                write!(f, "expected a JPEG start (FF D8), found {a:02X} {b:02X}")
-            }
             VideoError::Marker(b) => write!(f, "bad JPEG marker byte {b:02X}"),
             VideoError::SegmentLength(len) => write!(f, "bad JPEG segment length {len}"),
             VideoError::Truncated => f.write_str("truncated JPEG at the end of the file"),
+            VideoError::TooLarge { claimed } => write!(
+                f,
+                "a frame chunk claims {claimed} bytes, more than the {} MiB a frame may have",
+                MAX_FRAME_BYTES >> 20
+            ),
+            VideoError::Index { needed, got } => write!(
+                f,
+                "the AVI's index (idx1) is cut short: {got} of {needed} bytes; the frames before it were read"
+            ),
+            VideoError::Junk { skipped } => {
+                write!(f, "{skipped} bytes that are not a JPEG skipped before the next frame")
+            }
         }
     }
 }
@@ -111,6 +140,8 @@ pub struct Video {
     start: Instant,
     decoder: Decoder,
     jpeg: Vec<u8>,
+    /// Where the raw stream's current frame starts (its SOI), for resynchronising.
+    frame_start: u64,
 }
 
 impl Video {
@@ -136,6 +167,7 @@ impl Video {
             start: Instant::now(),
             decoder: Decoder::new(),
             jpeg: Vec::new(),
+            frame_start: 0,
         })
     }
 
@@ -143,11 +175,40 @@ impl Video {
     fn read_frame(&mut self) -> Result<bool, Fault> {
         self.jpeg.clear();
         match self.container {
-            Container::Raw => read_raw_jpeg(&mut self.reader, &mut self.jpeg),
+            Container::Raw => self.read_raw(),
             Container::Avi { ref mut period } => {
                 read_avi_frame(&mut self.reader, &mut self.jpeg, period)
             }
         }
+    }
+
+    /// The raw stream's next JPEG: from the next SOI to its EOI. Bytes before
+    /// the SOI are reported once (the next call reads the frame); a damaged
+    /// frame is reported and the next call looks for an SOI just after its
+    /// own, so every intact frame before and after it comes out.
+    fn read_raw(&mut self) -> Result<bool, Fault> {
+        let from = self.reader.stream_position().map_err(Fault::Io)?;
+        let Some(junk) = next_soi(&mut self.reader)? else {
+            return Ok(false);
+        };
+        self.frame_start = from + junk;
+        if junk > 0 {
+            self.back_to(self.frame_start)?;
+            return Err(VideoError::Junk { skipped: junk }.into());
+        }
+        let read = read_raw_jpeg(&mut self.reader, &mut self.jpeg);
+        if let Err(Fault::Damaged(_)) = read {
+            self.back_to(self.frame_start + 2)?;
+        }
+        read.map(|()| true)
+    }
+
+    /// Moves the raw stream to byte `at` of the file.
+    fn back_to(&mut self, at: u64) -> Result<(), Fault> {
+        self.reader
+            .seek(SeekFrom::Start(at))
+            .map(drop)
+            .map_err(Fault::Io)
     }
 }
 
@@ -170,10 +231,14 @@ impl FrameSource for Video {
             Container::Avi { period: Some(p) } => p * sequence as u32,
             _ => self.start.elapsed(),
         };
-        let (width, height) = self
-            .decoder
-            .jpeg(&self.jpeg, buf)
-            .map_err(|e| corrupt(&self.path, Corruption::Jpeg(e)))?;
+        let decoded = self.decoder.jpeg(&self.jpeg, buf);
+        if decoded.is_err() && self.container == Container::Raw {
+            // A length that lies may have swallowed the frames after it: look
+            // for the next frame just after this one's start.
+            self.back_to(self.frame_start + 2)
+                .map_err(|_| corrupt(&self.path, Corruption::Video(VideoError::Truncated)))?;
+        }
+        let (width, height) = decoded.map_err(|e| corrupt(&self.path, Corruption::Jpeg(e)))?;
         let info = FrameInfo {
             sequence,
             timestamp,
@@ -234,47 +299,53 @@ fn read_avi_frame(
                 skip(r, size.saturating_sub(4) + (size & 1))?;
             }
             [_, _, b'd', b'c'] | [_, _, b'd', b'b'] => {
-                out.resize(size as usize, 0);
-                let mut got = 0;
-                while got < out.len() {
-                    match r.read(&mut out[got..]) {
-                        Ok(0) => break,
-                        Ok(n) => got += n,
-                        Err(e) if e.kind() == ErrorKind::Interrupted => {}
-                        Err(e) => return Err(Fault::Io(e)),
-                    }
+                if size > MAX_FRAME_BYTES {
+                    return Err(VideoError::TooLarge { claimed: size }.into());
                 }
-                if got < out.len() {
-                    return Err(VideoError::Frame {
-                        needed: size,
-                        got: got as u64,
-                    }
-                    .into());
+                // Grows only as the bytes arrive: a size that lies costs nothing.
+                let got = r.by_ref().take(size).read_to_end(out).map_err(Fault::Io)? as u64;
+                if got < size {
+                    return Err(VideoError::Frame { needed: size, got }.into());
                 }
                 if size & 1 == 1 {
                     let _ = skip(r, 1);
                 }
                 return Ok(true);
             }
+            b"idx1" => match skip(r, size + (size & 1)) {
+                Err(Fault::Damaged(VideoError::Chunk { needed, got })) => {
+                    return Err(VideoError::Index { needed, got }.into());
+                }
+                result => result?,
+            },
             _ => skip(r, size + (size & 1))?,
         }
     }
 }
 
-/// Reads one JPEG (SOI to EOI) from a stream of concatenated JPEGs into `out`.
-fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, Fault> {
+/// Consumes bytes up to and including the next SOI (FF D8); the number of
+/// bytes before it, or `None` at the end of the file.
+fn next_soi(r: &mut impl Read) -> Result<Option<u64>, Fault> {
+    let (mut previous, mut n) = (0u8, 0u64);
     let mut byte = [0u8; 1];
-    // Between frames: end of file, or the next SOI.
-    let mut soi = [0u8; 2];
-    match r.read_exact(&mut soi) {
-        Ok(()) => {}
-        Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(false),
-        Err(e) => return Err(Fault::Io(e)),
+    loop {
+        match r.read_exact(&mut byte) {
+            Ok(()) => {}
+            Err(e) if e.kind() == ErrorKind::UnexpectedEof => return Ok(None),
+            Err(e) => return Err(Fault::Io(e)),
+        }
+        if previous == 0xFF && byte[0] == 0xD8 {
+            return Ok(Some(n - 1));
+        }
+        previous = byte[0];
+        n += 1;
     }
-    if soi != [0xFF, 0xD8] {
-        return Err(VideoError::NoStart(soi).into());
-    }
-    out.extend_from_slice(&soi);
+}
+
+/// Reads the rest of one JPEG, whose SOI was just consumed, to its EOI into `out`.
+fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<(), Fault> {
+    let mut byte = [0u8; 1];
+    out.extend_from_slice(&[0xFF, 0xD8]);
     let mut next = |out: &mut Vec<u8>| -> Result<u8, Fault> {
         r.read_exact(&mut byte).map_err(|_| VideoError::Truncated)?;
         out.push(byte[0]);
@@ -297,7 +368,7 @@ fn read_raw_jpeg(r: &mut impl BufRead, out: &mut Vec<u8>) -> Result<bool, Fault>
         }
         match marker {
             0x00 | 0xD0..=0xD7 if in_scan => continue,
-            0xD9 => return Ok(true),
+            0xD9 => return Ok(()),
             0x01 | 0xD0..=0xD7 => continue,
             _ => {
                 let hi = next(out)?;

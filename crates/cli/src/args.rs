@@ -83,8 +83,8 @@ pub struct LoopArgs {
     /// Write one JSON record per frame to this file (- for stdout).
     #[arg(long, value_name = "PATH")]
     pub telemetry: Option<PathBuf>,
-    /// Stop after this many frames [sim: default the scenario's budget].
-    #[arg(long)]
+    /// Stop after this many frames, 1 to 100 000 000 [sim: default the scenario's budget].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub frames: Option<u64>,
     /// Go on after reaching the object (motors stopped) until the frame limit.
     #[arg(long)]
@@ -98,6 +98,8 @@ pub struct LoopArgs {
 
 /// `homing run`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct RunArgs {
     /// A camera, a video (.avi, .mjpeg), an image file or a folder [default: [camera] device].
     #[arg(long)]
@@ -111,6 +113,8 @@ pub struct RunArgs {
 
 /// `homing sim`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct SimArgs {
     /// A built-in scenario, a scenario file, or all (every built-in one).
     #[arg(long, default_value = "straight")]
@@ -130,6 +134,8 @@ pub struct SimArgs {
 
 /// `homing record`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct RecordArgs {
     /// A camera (/dev/video0 or its card name), any other source grab reads, or
     /// sim:SCENARIO (the simulated camera, the robot driving straight ahead).
@@ -140,8 +146,8 @@ pub struct RecordArgs {
     /// The .mjpeg file to write (concatenated JPEGs, as `run --source` reads).
     #[arg(long)]
     pub out: PathBuf,
-    /// Frames to store.
-    #[arg(long, default_value_t = 300)]
+    /// Frames to store, 1 to 1 000 000.
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub frames: u64,
 }
 
@@ -154,6 +160,8 @@ pub enum MotorsCommand {
 
 /// `homing motors test`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct MotorsTestArgs {
     /// Robot config file (TOML) with a [motors] section.
     #[arg(long)]
@@ -161,13 +169,15 @@ pub struct MotorsTestArgs {
     /// Log the commands instead of driving the GPIO lines.
     #[arg(long)]
     pub dry_run: bool,
-    /// How long each step drives, in milliseconds.
-    #[arg(long, default_value_t = 1000)]
+    /// How long each step drives, in milliseconds (1 to 60 000).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=60_000))]
     pub step_ms: u64,
 }
 
 /// `homing filter IN OUT`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct FilterArgs {
     /// Input image (PNG, JPEG, PGM/PPM, BMP).
     pub input: PathBuf,
@@ -192,6 +202,8 @@ pub enum ModeArg {
 
 /// `homing detect IMAGE...`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct DetectArgs {
     /// Images to search.
     #[arg(required = true)]
@@ -228,12 +240,14 @@ pub struct DetectArgs {
 
 /// `homing bench`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct BenchArgs {
-    /// Frame width of the built-in scene.
-    #[arg(long, default_value_t = 640, conflicts_with = "input")]
+    /// Frame width of the built-in scene, 41 to 4096.
+    #[arg(long, default_value_t = 640, conflicts_with = "input", value_parser = side)]
     pub width: usize,
-    /// Frame height of the built-in scene.
-    #[arg(long, default_value_t = 480, conflicts_with = "input")]
+    /// Frame height of the built-in scene, 41 to 4096.
+    #[arg(long, default_value_t = 480, conflicts_with = "input", value_parser = side)]
     pub height: usize,
     /// Time on this image instead of the built-in scene.
     #[arg(long)]
@@ -241,9 +255,9 @@ pub struct BenchArgs {
     /// Median window sides to time (repeatable).
     #[arg(long, default_values_t = [3, 5, 11])]
     pub median: Vec<usize>,
-    /// Repetitions per stage (the median time is reported).
-    #[arg(long, default_value_t = 30)]
-    pub reps: usize,
+    /// Repetitions per stage, 1 to 100 000 (the median time is reported).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub reps: u64,
     /// Print one JSON object per stage instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -267,20 +281,20 @@ pub struct DevicesArgs {
 /// What to ask a camera for, and how to read files.
 #[derive(Debug, Args)]
 pub struct SourceArgs {
-    /// Camera frame width to ask for.
-    #[arg(long, default_value_t = 640)]
+    /// Camera frame width to ask for, 1 to 8192.
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..=8192))]
     pub width: u32,
-    /// Camera frame height to ask for.
-    #[arg(long, default_value_t = 480)]
+    /// Camera frame height to ask for, 1 to 8192.
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..=8192))]
     pub height: u32,
-    /// Camera frame rate to ask for.
-    #[arg(long, default_value_t = 30)]
+    /// Camera frame rate to ask for, 1 to 1000.
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub fps: u32,
     /// Camera pixel formats to try, in order.
     #[arg(long, value_delimiter = ',', default_value = "GREY,YUYV,UYVY,MJPG")]
     pub format: Vec<String>,
-    /// Longest wait for a camera frame, in milliseconds.
-    #[arg(long, default_value_t = 1000)]
+    /// Longest wait for a camera frame, in milliseconds (1 to 60 000).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=60_000))]
     pub timeout_ms: u64,
     /// Start files and folders over at the end.
     #[arg(long = "loop")]
@@ -289,14 +303,16 @@ pub struct SourceArgs {
 
 /// `homing grab`.
 #[derive(Debug, Args)]
+// A negative number after an option is its (bad) value, not an option.
+#[command(allow_negative_numbers = true)]
 pub struct GrabArgs {
     /// A camera (/dev/video0 or its card name), an image file, a folder of images,
     /// or a Motion-JPEG video (.avi, .mjpeg).
     pub source: String,
     #[command(flatten)]
     pub camera: SourceArgs,
-    /// Frames to read (files and videos also stop at their end).
-    #[arg(long, default_value_t = 10)]
+    /// Frames to read, 1 to 100 000 000 (files and videos also stop at their end).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub frames: u64,
     /// Write each frame as DIR/frame-NNNNNN.pgm.
     #[arg(long, value_name = "DIR")]
@@ -304,4 +320,13 @@ pub struct GrabArgs {
     /// Print one JSON object per frame instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A side of the bench's built-in scene: 41 (the scan's window) to 4096
+/// pixels, so its buffers stay well under a gigabyte.
+fn side(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(v) if (41..=4096).contains(&v) => Ok(v),
+        _ => Err(format!("{s} is not in 41..=4096")),
+    }
 }

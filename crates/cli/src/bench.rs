@@ -27,20 +27,12 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         .iter()
         .map(|&k| load::kernel(k))
         .collect::<Result<Vec<_>, _>>()?;
-    if a.reps == 0 {
-        return Err(CliError::Usage("--reps must be at least 1".into()));
-    }
     let (w, h, gray) = match &a.input {
         Some(p) => {
             let img = load::gray(p)?;
             (img.width, img.height, img.data)
         }
         None => {
-            if a.width < 41 || a.height < 41 {
-                return Err(CliError::Usage(
-                    "--width and --height must be at least 41".into(),
-                ));
-            }
             let mut data = vec![0u8; a.width * a.height];
             let mut f = FrameMut::packed(&mut data, a.width, a.height).map_err(rt)?;
             Scene {
@@ -69,7 +61,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
         json: a.json,
         width: w,
         height: h,
-        reps: a.reps,
+        reps: a.reps as usize,
         stages: a.stage.clone(),
     };
     if !a.json {

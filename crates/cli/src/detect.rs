@@ -80,6 +80,8 @@ pub fn run(a: &DetectArgs) -> Result<(), CliError> {
         match one(a, path, &mut finder, config) {
             Ok(()) => {}
             Err(CliError::BrokenPipe) => return Err(CliError::BrokenPipe),
+            // One image: its error is the one line.
+            Err(e) if a.images.len() == 1 => return Err(e),
             Err(e) => {
                 eprintln!("homing: {e}");
                 failed += 1;

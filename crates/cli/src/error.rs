@@ -22,6 +22,27 @@ pub fn say(args: fmt::Arguments<'_>) -> Result<(), CliError> {
     })
 }
 
+/// A command-line error as one line: clap's message, its tip if it gives
+/// one, and where the help is.
+pub fn usage_line(e: &clap::Error) -> String {
+    let text = e.to_string();
+    // The message is the first paragraph (a missing argument's name is on its
+    // second line, possible values on their own); tips come after it.
+    let mut lines = text.lines().map(str::trim);
+    let first = lines.next().unwrap_or("bad arguments");
+    let mut line = first.strip_prefix("error: ").unwrap_or(first).to_owned();
+    for more in lines.by_ref().take_while(|l| !l.is_empty()) {
+        line.push(' ');
+        line.push_str(more);
+    }
+    for tip in lines.filter(|l| l.starts_with("tip:")) {
+        line.push_str("; ");
+        line.push_str(tip);
+    }
+    line.push_str(" (see `homing --help`)");
+    line
+}
+
 impl CliError {
     /// The process exit code: 2 for usage errors, 1 for runtime errors.
     pub fn exit_code(&self) -> u8 {

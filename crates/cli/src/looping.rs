@@ -13,9 +13,6 @@ use crate::error::CliError;
 /// (`quiet` also when the caller has its own output).
 pub fn setup(l: &LoopArgs, quiet: bool) -> Result<(RobotConfig, Options), CliError> {
     let config = config::load(l.config.as_deref(), &l.tune)?;
-    if l.frames == Some(0) {
-        return Err(CliError::Usage("--frames must be at least 1".into()));
-    }
     let options = Options {
         frames: l.frames,
         keep_running: l.keep_running,

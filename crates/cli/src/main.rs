@@ -30,7 +30,14 @@ use error::CliError;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = args::Cli::parse();
+    let cli = match args::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            eprintln!("homing: {}", error::usage_line(&e));
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
         args::Command::Filter(a) => filter::run(&a),
         args::Command::Detect(a) => detect::run(&a),

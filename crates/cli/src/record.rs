@@ -20,9 +20,6 @@ const QUALITY: u8 = 90;
 
 /// Stores up to `a.frames` frames; per-frame trouble is reported and recording goes on.
 pub fn run(a: &RecordArgs) -> Result<(), CliError> {
-    if a.frames == 0 {
-        return Err(CliError::Usage("--frames must be at least 1".into()));
-    }
     let mut source: Box<dyn FrameSource> = match a.source.strip_prefix("sim:") {
         // The simulated camera of a scenario, the robot driving straight ahead.
         Some(name) => {

@@ -71,7 +71,11 @@ pub fn next<'b, S: FrameSource + ?Sized>(
         Err(e) => match e.kind() {
             ErrorKind::End => Ok(Next::End),
             // Retry: the source waits with backoff itself before trying again.
-            ErrorKind::Skip | ErrorKind::Retry => {
+            ErrorKind::Skip => {
+                eprintln!("homing: {e}; skipped");
+                Ok(Next::Missed)
+            }
+            ErrorKind::Retry => {
                 eprintln!("homing: {e}");
                 Ok(Next::Missed)
             }

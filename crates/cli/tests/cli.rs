@@ -331,7 +331,7 @@ fn grab_goes_on_past_a_corrupt_file_and_names_it() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(out.lines().count(), 13, "{out}");
     assert!(
-        err.contains("truncated.jpg: corrupt frame skipped"),
+        err.contains("truncated.jpg: damaged: JPEG: data ends after") && err.contains("; skipped"),
         "{err}"
     );
 }

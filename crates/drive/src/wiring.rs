@@ -8,13 +8,14 @@
 //! inactive, which is what pull-down resistors give when the lines are
 //! released. `active_low` flips a line's physical level.
 
+use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 
 use crate::Command;
 
-/// One GPIO line: its offset on the chip and its polarity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(from = "LineSpec")]
+/// One GPIO line: its offset on the chip and its polarity. In a config file
+/// `17` or `{ offset = 17, active_low = true }`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Line {
     /// Line offset on the chip (0-based).
     pub offset: u32,
@@ -22,27 +23,44 @@ pub struct Line {
     pub active_low: bool,
 }
 
-/// A line in a config file: `17` or `{ offset = 17, active_low = true }`.
-#[derive(Deserialize)]
-#[serde(untagged, deny_unknown_fields)]
-enum LineSpec {
-    Offset(u32),
-    Full {
-        offset: u32,
-        #[serde(default)]
-        active_low: bool,
-    },
-}
+/// What a line may be written as, for error messages.
+const LINE: &str = "a line: an offset from 0 to 4294967295, or { offset = N, active_low = true }";
 
-impl From<LineSpec> for Line {
-    fn from(spec: LineSpec) -> Self {
-        match spec {
-            LineSpec::Offset(offset) => Line {
-                offset,
-                active_low: false,
-            },
-            LineSpec::Full { offset, active_low } => Line { offset, active_low },
+impl<'de> Deserialize<'de> for Line {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Line;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(LINE)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Line, E> {
+                u32::try_from(v)
+                    .map(Line::high)
+                    .map_err(|_| E::custom(format_args!("{v} is not {LINE}")))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Line, E> {
+                self.visit_i64(i64::try_from(v).unwrap_or(-1))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Line, A::Error> {
+                let (mut offset, mut active_low) = (None, false);
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "offset" => offset = Some(map.next_value::<Line>()?.offset),
+                        "active_low" => active_low = map.next_value()?,
+                        other => {
+                            return Err(de::Error::custom(format_args!(
+                                "unknown field `{other}` in {LINE}"
+                            )))
+                        }
+                    }
+                }
+                let offset =
+                    offset.ok_or_else(|| de::Error::custom(format_args!("no offset: {LINE}")))?;
+                Ok(Line { offset, active_low })
+            }
         }
+        d.deserialize_any(V)
     }
 }
 

@@ -370,7 +370,7 @@ impl<S: FrameSource> Robot<S> {
             ErrorKind::Skip => {
                 self.summary.skipped += 1;
                 if !self.options.quiet {
-                    eprintln!("homing: {e}");
+                    eprintln!("homing: {e}; skipped");
                 }
                 Ok(Step::Waiting)
             }

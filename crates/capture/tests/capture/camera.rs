@@ -415,7 +415,7 @@ fn corrupt_frames_are_skipped_and_the_stream_goes_on() {
     assert_eq!(e.kind(), ErrorKind::Skip);
     assert!(
         e.to_string()
-            .starts_with("/dev/video-fake: corrupt frame skipped: JPEG: data ends after"),
+            .starts_with("/dev/video-fake: damaged: JPEG: data ends after"),
         "{e}"
     );
     cam.next_frame(&mut buf).unwrap();

@@ -285,3 +285,124 @@ fn format_names_parse_to_the_codes_homing_reads() {
         "RGB3: homing reads GREY, YUYV, UYVY and MJPG"
     );
 }
+
+/// The fixture `name` with `edit` applied, as a temporary file.
+fn edited(name: &str, edit: impl FnOnce(&mut Vec<u8>)) -> PathBuf {
+    let mut bytes = std::fs::read(format!("{DIR}{name}")).unwrap();
+    edit(&mut bytes);
+    let ext = Path::new(name).extension().unwrap().to_str().unwrap();
+    let path = std::env::temp_dir().join(format!(
+        "homing-edited-{}-{}.{ext}",
+        std::process::id(),
+        bytes.len()
+    ));
+    std::fs::write(&path, &bytes).unwrap();
+    path
+}
+
+/// What reading `path` to the end gives: a frame number per frame, `None` per error.
+fn read_all(path: &Path) -> Vec<Option<u64>> {
+    let mut video = Video::open(path).unwrap();
+    let mut buf = Vec::new();
+    let mut got = Vec::new();
+    for _ in 0..50 {
+        match video.next_frame(&mut buf) {
+            Ok(c) => got.push(Some(c.info.sequence)),
+            Err(CaptureError::End) => return got,
+            Err(e) => {
+                assert_eq!(e.kind(), ErrorKind::Skip, "{e}");
+                got.push(None);
+            }
+        }
+    }
+    panic!("{}: never ended: {got:?}", path.display());
+}
+
+#[test]
+fn raw_mjpeg_finds_the_next_frame_after_junk_between_frames() {
+    // Five bytes of junk between the second and the third frame (at 3079).
+    let path = edited("clip.mjpeg", |b| {
+        b.splice(3079..3079, [0x12, 0xFF, 0x00, 0xD9, 0x77]);
+    });
+    let got = read_all(&path);
+    std::fs::remove_file(&path).unwrap();
+    // One error for the junk; every frame comes out.
+    assert_eq!(got.iter().filter(|g| g.is_none()).count(), 1, "{got:?}");
+    assert_eq!(got.iter().flatten().count(), 5, "{got:?}");
+}
+
+#[test]
+fn raw_mjpeg_recovers_the_frames_after_one_whose_table_length_lies() {
+    // The third frame's first DQT (at 3099) claims 65 520 bytes: read as
+    // written, it would swallow the two frames after it.
+    let path = edited("clip.mjpeg", |b| {
+        b[3101] = 0xFF;
+        b[3102] = 0xF0;
+    });
+    let got = read_all(&path);
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(
+        got.iter().flatten().count(),
+        4,
+        "the four intact frames come out: {got:?}"
+    );
+    assert!(got.iter().any(Option::is_none), "{got:?}");
+}
+
+#[test]
+fn an_avi_frame_chunk_claiming_gigabytes_is_refused_before_allocating() {
+    for claimed in [0x6A00_0000u32, 0xFFFF_FFFF, (64 << 20) + 1] {
+        let mut avi = b"RIFF\x40\x00\x00\x00AVI LIST\x30\x00\x00\x00movi00dc".to_vec();
+        avi.extend_from_slice(&claimed.to_le_bytes());
+        avi.extend_from_slice(b"\xFF\xD8\xFF");
+        let path =
+            std::env::temp_dir().join(format!("homing-huge-{}-{claimed}.avi", std::process::id()));
+        std::fs::write(&path, &avi).unwrap();
+        let e = Video::open(&path)
+            .unwrap()
+            .next_frame(&mut Vec::new())
+            .unwrap_err();
+        std::fs::remove_file(&path).unwrap();
+        assert!(
+            e.to_string()
+                .contains(&format!("claims {claimed} bytes, more than the 64 MiB")),
+            "{e}"
+        );
+    }
+    // Below the bound, a size that lies costs only what the file really has.
+    let mut avi = b"RIFF\x40\x00\x00\x00AVI LIST\x30\x00\x00\x00movi00dc".to_vec();
+    avi.extend_from_slice(&(60u32 << 20).to_le_bytes());
+    avi.extend_from_slice(&[0u8; 100]);
+    let path = std::env::temp_dir().join(format!("homing-lying-{}.avi", std::process::id()));
+    std::fs::write(&path, &avi).unwrap();
+    let mut jpeg = Vec::new();
+    let e = Video::open(&path)
+        .unwrap()
+        .next_frame(&mut jpeg)
+        .unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert!(
+        e.to_string()
+            .contains("the frame chunk needs 62914560 bytes, the file has 100"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_truncated_avi_index_is_named_after_every_frame() {
+    // The index (idx1, at 10652) cut in half: the five frames are whole.
+    let path = edited("clip.avi", |b| b.truncate(10652 + 8 + 40));
+    let mut video = Video::open(&path).unwrap();
+    let mut buf = Vec::new();
+    for i in 0..5 {
+        assert_eq!(video.next_frame(&mut buf).unwrap().info.sequence, i);
+    }
+    let e = video.next_frame(&mut buf).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("the AVI's index (idx1) is cut short: 40 of 80 bytes"),
+        "{e}"
+    );
+    assert!(matches!(video.next_frame(&mut buf), Err(CaptureError::End)));
+    std::fs::remove_file(&path).unwrap();
+}

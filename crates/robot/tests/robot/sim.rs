@@ -156,7 +156,7 @@ fn config_values_are_checked_and_errors_name_the_field() {
     assert_eq!(RobotConfig::parse("").unwrap(), RobotConfig::default());
     let cases: [(&str, &str, &str); 11] = [
         ("[[detect.band]]\nfrom = 0\nmedian = 5\n[[detect.band]]\nfrom = 50\nmedian = \"x\"\n", "detect.band[1].median", "invalid type"),
-        ("[motors]\nchip = \"c\"\nleft = { forward = 1, back = { offset = \"2\" } }\nright = { forward = 3, back = 4 }\n", "motors.left.back", ""),
+        ("[motors]\nchip = \"c\"\nleft = { forward = 1, back = { offset = \"2\" } }\nright = { forward = 3, back = 4 }\n", "motors.left.back.offset", "expected a line: an offset from 0 to 4294967295"),
         (
             "[camera]\nwidth = 0\n",
             "camera.width",
