@@ -7,7 +7,7 @@ use serde_json::json;
 use crate::args::GrabArgs;
 use crate::error::CliError;
 use crate::load;
-use crate::source::{self, Next};
+use crate::source::{self, Misses, Next};
 
 /// Reads up to `a.frames` frames; per-frame trouble (timeouts, corrupt frames,
 /// a camera unplugged) is reported and reading goes on.
@@ -19,17 +19,20 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Runtime(format!("{}: cannot create: {e}", dir.display())))?;
     }
     let mut buf = Vec::new();
+    let mut misses = Misses::default();
     let (mut got, mut failed) = (0u64, 0u64);
     while got + failed < a.frames {
         let start = Instant::now();
         let captured = match source::next(&mut source, &mut buf)? {
             Next::Frame(captured) => captured,
-            Next::Missed => {
+            Next::Missed(why) => {
+                misses.missed(why);
                 failed += 1;
                 continue;
             }
             Next::End => break,
         };
+        misses.read();
         let info = captured.info;
         let us = start.elapsed().as_secs_f64() * 1e6;
         got += 1;
@@ -62,7 +65,7 @@ pub fn run(a: &GrabArgs) -> Result<(), CliError> {
         }
     }
     if got == 0 {
-        return Err(CliError::Runtime(format!("{}: no frame read", a.source)));
+        return Err(misses.nothing_read(&a.source));
     }
     Ok(())
 }

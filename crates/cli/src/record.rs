@@ -13,7 +13,7 @@ use homing_robot::sim::{self, Sim};
 
 use crate::args::RecordArgs;
 use crate::error::CliError;
-use crate::source::{self, Next};
+use crate::source::{self, Misses, Next};
 
 /// JPEG quality of the stored frames.
 const QUALITY: u8 = 90;
@@ -38,14 +38,19 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     let mut out = BufWriter::new(file);
     let mut buf = Vec::new();
     let mut jpeg = Vec::new();
+    let mut misses = Misses::default();
     let (mut stored, mut tries) = (0u64, 0u64);
     while stored < a.frames && tries < a.frames.saturating_mul(4) {
         tries += 1;
         let captured = match source::next(&mut *source, &mut buf)? {
             Next::Frame(captured) => captured,
-            Next::Missed => continue,
+            Next::Missed(why) => {
+                misses.missed(why);
+                continue;
+            }
             Next::End => break,
         };
+        misses.read();
         let info = captured.info;
         jpeg.clear();
         encode_gray(
@@ -63,7 +68,7 @@ pub fn run(a: &RecordArgs) -> Result<(), CliError> {
     }
     out.flush().map_err(write_error)?;
     if stored == 0 {
-        return Err(CliError::Runtime(format!("{}: no frame read", a.source)));
+        return Err(misses.nothing_read(&a.source));
     }
     say!("recorded {stored} frames to {}", a.out.display());
     Ok(())

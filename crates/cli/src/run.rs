@@ -31,7 +31,11 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         Some(m) if !a.dry_run => m
             .open(false, Box::new(std::io::stderr()))
             .map_err(|e| CliError::Runtime(e.to_string()))?,
-        _ => Box::new(DryRun::new(Box::new(std::io::stderr()))),
+        // The dry run's log is the run's output: stdout, unless telemetry is.
+        _ if a.run.telemetry.as_deref() == Some(std::path::Path::new("-")) => {
+            Box::new(DryRun::new(Box::new(std::io::stderr())))
+        }
+        _ => Box::new(DryRun::new(Box::new(std::io::stdout()))),
     };
     let deadman = config
         .motors

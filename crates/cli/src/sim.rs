@@ -1,6 +1,6 @@
 //! `homing sim`: the robot in a simulated world, one scenario or all.
 
-use homing_robot::sim::{self, scenario::BUILT_IN, simulate, Scenario, SimResult};
+use homing_robot::sim::{self, scenario::BUILT_IN, simulate, Scenario, SimError, SimResult};
 use serde_json::json;
 
 use crate::args::SimArgs;
@@ -48,8 +48,12 @@ pub fn run(a: &SimArgs) -> Result<(), CliError> {
                 dir.clone()
             }
         });
-        let r = simulate(scenario, &config, options, telemetry, record.as_deref())
-            .map_err(|e| CliError::Runtime(e.to_string()))?;
+        let r = simulate(scenario, &config, options, telemetry, record.as_deref()).map_err(
+            |e| match e {
+                SimError::Config(e) => CliError::from(e),
+                other => CliError::Runtime(other.to_string()),
+            },
+        )?;
         report(a, all, &r)?;
         if !r.reached {
             missed.push(r.scenario);

@@ -54,8 +54,8 @@ pub fn open(spec: &str, config: &CameraConfig, looping: bool) -> Result<Source, 
 pub enum Next<'b> {
     /// A frame.
     Frame(Captured<'b>),
-    /// A frame was lost (corrupt, a timeout, the camera away): said on stderr.
-    Missed,
+    /// A frame was lost (corrupt, a timeout, the camera away): what happened.
+    Missed(String),
     /// The source has no more frames.
     End,
 }
@@ -71,15 +71,56 @@ pub fn next<'b, S: FrameSource + ?Sized>(
         Err(e) => match e.kind() {
             ErrorKind::End => Ok(Next::End),
             // Retry: the source waits with backoff itself before trying again.
-            ErrorKind::Skip => {
-                eprintln!("homing: {e}; skipped");
-                Ok(Next::Missed)
-            }
-            ErrorKind::Retry => {
-                eprintln!("homing: {e}");
-                Ok(Next::Missed)
-            }
+            ErrorKind::Skip => Ok(Next::Missed(format!("{e}; skipped"))),
+            ErrorKind::Retry => Ok(Next::Missed(e.to_string())),
             _ => Err(CliError::Runtime(e.to_string())),
         },
+    }
+}
+
+/// Lost frames, said on stderr as they come once a frame has been read;
+/// until then the first is held, so that a source that gives nothing fails
+/// with one line saying why.
+#[derive(Default)]
+pub struct Misses {
+    held: Option<String>,
+    more: u64,
+    read: bool,
+}
+
+impl Misses {
+    /// A frame was lost.
+    pub fn missed(&mut self, message: String) {
+        if self.read {
+            eprintln!("homing: {message}");
+        } else if self.held.is_none() {
+            self.held = Some(message);
+        } else {
+            self.more += 1;
+        }
+    }
+
+    /// A frame was read: what was held is said now.
+    pub fn read(&mut self) {
+        if self.read {
+            return;
+        }
+        self.read = true;
+        if let Some(m) = self.held.take() {
+            eprintln!("homing: {m}");
+        }
+        if self.more > 0 {
+            eprintln!("homing: and {} more lost frames", self.more);
+        }
+    }
+
+    /// The error when `source` gave no frame at all.
+    pub fn nothing_read(self, source: &str) -> CliError {
+        let why = match (self.held, self.more) {
+            (None, _) => String::new(),
+            (Some(m), 0) => format!(": {m}"),
+            (Some(m), n) => format!(": {m} (and {n} more lost frames)"),
+        };
+        CliError::Runtime(format!("{source}: no frame read{why}"))
     }
 }
