@@ -99,6 +99,9 @@ pub struct World {
     blobs: Vec<Blob>,
     columns: Vec<Column>,
     trail: Trail,
+    /// The view before lighting and noise, and the poses it was drawn for.
+    view: Vec<u8>,
+    drawn: Option<(Pose, (f64, f64))>,
 }
 
 /// Per image column: the ray's direction and the wall it meets.
@@ -173,6 +176,8 @@ impl World {
         World {
             object: (s.object.x, s.object.y),
             columns: vec![Column::default(); s.camera.width],
+            view: vec![0; s.camera.width * s.camera.height],
+            drawn: None,
             scenario,
             mask,
             pose,
@@ -321,10 +326,28 @@ impl World {
     }
 
     /// Renders the camera's view into `out` (width × height bytes, packed).
+    /// The view before lighting and noise is kept, and drawn again only when
+    /// the robot or the object has moved (a robot standing still costs the
+    /// noise alone).
     pub fn render(&mut self, out: &mut [u8]) {
         let c = self.scenario.camera;
         let (w, h) = (c.width, c.height);
         let out = &mut out[..w * h];
+        let key = (self.pose, self.object);
+        if self.drawn != Some(key) {
+            let mut view = std::mem::take(&mut self.view);
+            self.draw(&mut view);
+            self.view = view;
+            self.drawn = Some(key);
+        }
+        out.copy_from_slice(&self.view);
+        self.expose(out);
+    }
+
+    /// Draws the view before lighting and noise into `out`.
+    fn draw(&mut self, out: &mut [u8]) {
+        let c = self.scenario.camera;
+        let (w, h) = (c.width, c.height);
         let f = w as f64 / 2.0 / (c.fov_deg.to_radians() / 2.0).tan();
         let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0);
         let (sin, cos) = self.pose.heading.sin_cos();
@@ -360,7 +383,6 @@ impl World {
             }
         }
         self.draw_blobs(out, f);
-        self.expose(out);
     }
 
     /// Draws the object and distractors, farthest first.
