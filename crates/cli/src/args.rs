@@ -1,6 +1,7 @@
 //! Command-line arguments (clap derive).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
 
 /// Real-time object tracker for small robots: find a dark object and steer to it.
@@ -92,8 +93,28 @@ pub struct LoopArgs {
     /// No status line on stderr each second.
     #[arg(long)]
     pub quiet: bool,
+    /// Serve the live view on [ADDRESS:]PORT (address default 127.0.0.1; port 0: any free one).
+    #[arg(long, value_name = "[ADDRESS:]PORT", value_parser = serve_address)]
+    pub serve: Option<SocketAddr>,
+    /// Most viewers of the live stream at once, 1 to 64.
+    #[arg(long, default_value_t = 4, requires = "serve", value_parser = clap::value_parser!(u64).range(1..=64))]
+    pub viewers: u64,
     #[command(flatten)]
     pub tune: TuneArgs,
+}
+
+/// `--serve`: a port alone is on 127.0.0.1; another address only when given.
+fn serve_address(s: &str) -> Result<SocketAddr, String> {
+    if let Ok(port) = s.parse::<u16>() {
+        return Ok(SocketAddr::from(([127, 0, 0, 1], port)));
+    }
+    let bad = || {
+        format!(
+            "{s:?} is not PORT or ADDRESS:PORT (e.g. 8080, or 0.0.0.0:8080 for every interface)"
+        )
+    };
+    let mut found = s.to_socket_addrs().map_err(|_| bad())?;
+    found.next().ok_or_else(bad)
 }
 
 /// `homing run`.
@@ -128,6 +149,9 @@ pub struct SimArgs {
     /// Print one JSON object per scenario.
     #[arg(long)]
     pub json: bool,
+    /// With --serve: run as fast as the loop goes, not at the camera's frame rate.
+    #[arg(long, requires = "serve")]
+    pub fast: bool,
     #[command(flatten)]
     pub run: LoopArgs,
 }

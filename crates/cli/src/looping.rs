@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use homing_robot::{Options, RobotConfig, Telemetry};
+use homing_robot::{Live, Options, RobotConfig, Telemetry};
 
 use crate::args::LoopArgs;
 use crate::config;
@@ -37,4 +37,15 @@ pub fn telemetry(l: &LoopArgs) -> Result<Telemetry, CliError> {
         })?)
     };
     Ok(Telemetry::to(out))
+}
+
+/// The live view `--serve` asks for, listening; its address goes to stderr.
+pub fn live(l: &LoopArgs) -> Result<Option<Live>, CliError> {
+    let Some(address) = l.serve else {
+        return Ok(None);
+    };
+    let live = Live::serve(address, l.viewers as usize)
+        .map_err(|e| CliError::Runtime(format!("--serve: {e}")))?;
+    eprintln!("homing: live view at http://{}/", live.address());
+    Ok(Some(live))
 }

@@ -42,6 +42,7 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         .as_ref()
         .map_or(DEFAULT_DEADMAN, |m| m.deadman());
     let telemetry = looping::telemetry(&a.run)?;
+    let view = looping::live(&a.run)?;
     let options = Options {
         // A file is replayed at the camera's nominal rate, whatever its pace.
         period: (!live).then(|| Duration::from_secs_f64(1.0 / config.camera.fps as f64)),
@@ -54,6 +55,9 @@ pub fn run(a: &RunArgs) -> Result<(), CliError> {
         .handle_signals()
         .map_err(|e| CliError::Runtime(e.to_string()))?;
     robot.fail_safe().install_panic_hook();
+    if let Some(view) = view {
+        robot.serve(view);
+    }
     let summary = robot.run().map_err(|e| CliError::Runtime(e.to_string()))?;
     eprintln!("homing run: {summary}");
     Ok(())

@@ -1,6 +1,8 @@
 //! `homing sim`: the robot in a simulated world, one scenario or all.
 
-use homing_robot::sim::{self, scenario::BUILT_IN, simulate, Scenario, SimError, SimResult};
+use homing_robot::sim::{
+    self, scenario::BUILT_IN, simulate, Extras, Scenario, SimError, SimResult,
+};
 use serde_json::json;
 
 use crate::args::SimArgs;
@@ -17,6 +19,12 @@ pub fn run(a: &SimArgs) -> Result<(), CliError> {
             "--telemetry records one scenario: name it with --scenario".into(),
         ));
     }
+    if all && a.run.serve.is_some() {
+        return Err(CliError::Usage(
+            "--serve shows one scenario: name it with --scenario".into(),
+        ));
+    }
+    let live = looping::live(&a.run)?;
     let scenarios: Vec<Scenario> = if all {
         BUILT_IN
             .iter()
@@ -48,15 +56,27 @@ pub fn run(a: &SimArgs) -> Result<(), CliError> {
                 dir.clone()
             }
         });
-        let r = simulate(scenario, &config, options, telemetry, record.as_deref()).map_err(
-            |e| match e {
-                SimError::Config(e) => CliError::from(e),
-                other => CliError::Runtime(other.to_string()),
-            },
-        )?;
+        let extras = Extras {
+            record: record.as_deref(),
+            live: live.clone(),
+            realtime: live.is_some() && !a.fast,
+        };
+        let r = simulate(scenario, &config, options, telemetry, extras).map_err(|e| match e {
+            SimError::Config(e) => CliError::from(e),
+            other => CliError::Runtime(other.to_string()),
+        })?;
         report(a, all, &r)?;
         if !r.reached {
             missed.push(r.scenario);
+        }
+    }
+    if let Some(live) = live {
+        eprintln!(
+            "homing: the run is over; the view stays at http://{}/ until Ctrl-C",
+            live.address()
+        );
+        loop {
+            std::thread::park();
         }
     }
     match missed.len() {

@@ -2,6 +2,9 @@
 
 use std::process::Command;
 
+#[path = "cli/live.rs"]
+mod live;
+
 /// The built binary with `args`, through `HOMING_TEST_RUNNER` (e.g. `qemu-arm
 /// -L /usr/arm-linux-gnueabihf`) when the tests run for another architecture.
 fn command(args: &[&str]) -> Command {

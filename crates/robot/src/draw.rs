@@ -1,8 +1,9 @@
 //! Annotated frames: what the robot saw and what it made of it.
 
-use homing_core::{FrameRef, Mask, Rect, Span};
+use homing_core::{Command, FrameRef, Mask, Rect, Span};
 use image::{Rgb, RgbImage};
 
+use crate::font;
 use crate::pipeline::Outcome;
 
 const WINDOW: Rgb<u8> = Rgb([0, 200, 0]);
@@ -10,6 +11,11 @@ const BBOX: Rgb<u8> = Rgb([230, 0, 0]);
 const CENTROID: Rgb<u8> = Rgb([255, 200, 0]);
 const TRACK: Rgb<u8> = Rgb([0, 200, 255]);
 const REGION: Rgb<u8> = Rgb([120, 120, 255]);
+const PREDICTED: Rgb<u8> = Rgb([255, 0, 255]);
+const TEXT: Rgb<u8> = Rgb([255, 255, 255]);
+
+/// How far ahead [`label`] draws the track's prediction, seconds.
+pub const LOOKAHEAD_S: f32 = 0.2;
 
 /// The frame in colour with the searched region (blue), the found mask's
 /// outline at its angle (green), the bright pixels' bounding box (red), the
@@ -39,6 +45,40 @@ pub fn annotate(
         cross(&mut img, t.x, t.y, TRACK);
     }
     img
+}
+
+/// What the live view adds to [`annotate`]: where the track will be
+/// [`LOOKAHEAD_S`] from now (a magenta line from its estimate), and a status
+/// line on black at the top left: the median size k, the command and the
+/// track's state (confirmed, tentative, ...).
+pub fn label(img: &mut RgbImage, outcome: &Outcome, command: Command) {
+    if let Some(t) = outcome.track {
+        let (dx, dy) = (t.vx * LOOKAHEAD_S, t.vy * LOOKAHEAD_S);
+        let steps = dx.abs().max(dy.abs()).ceil().max(1.0) as i64;
+        for i in 0..=steps {
+            let f = i as f32 / steps as f32;
+            let (x, y) = ((t.x + dx * f).round() as i64, (t.y + dy * f).round() as i64);
+            put(img, x, y, PREDICTED);
+        }
+        cross(img, t.x + dx, t.y + dy, PREDICTED);
+    }
+    let line = format!(
+        "K{} {} {}",
+        outcome.median,
+        command.name(),
+        outcome.status.name()
+    );
+    let scale = if img.width() >= 240 { 2 } else { 1 };
+    let (w, h) = (
+        (line.chars().count() as u32 * font::ADVANCE + 2) * scale,
+        (font::LINE + 1) * scale,
+    );
+    for y in 0..h.min(img.height()) {
+        for x in 0..w.min(img.width()) {
+            img.put_pixel(x, y, Rgb([0, 0, 0]));
+        }
+    }
+    font::text(img, 2 * scale, 2 * scale, scale, &line, TEXT);
 }
 
 /// A cross of 9×9 pixels at (`x`, `y`).

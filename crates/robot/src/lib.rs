@@ -13,6 +13,7 @@
 //! | [`telemetry`] | one JSON Lines record per frame, and the status line |
 //! | [`notify`] | the systemd watchdog |
 //! | [`draw`] | annotated frames a person can look at |
+//! | [`live`] | the live view: the annotated stream and figures in a browser |
 //! | [`sim`] | the simulated world, its camera and wheels, and the scenarios |
 //!
 //! The per-frame decisions themselves (search, tracker, schedule, steering)
@@ -20,6 +21,8 @@
 
 pub mod config;
 pub mod draw;
+mod font;
+pub mod live;
 pub mod notify;
 pub mod pipeline;
 pub mod robot;
@@ -28,6 +31,7 @@ pub mod target;
 pub mod telemetry;
 
 pub use config::{ConfigError, Overrides, RobotConfig};
+pub use live::Live;
 pub use pipeline::{Outcome, Pipeline};
 pub use robot::{End, Options, Robot, RunError, Step, Summary};
 pub use telemetry::Telemetry;

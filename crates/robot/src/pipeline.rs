@@ -3,6 +3,8 @@
 //! schedule → pilot. All storage is made when the pipeline is built for a
 //! frame size; [`Pipeline::process`] allocates nothing.
 
+use std::sync::Arc;
+
 use homing_core::decimate::{self, decimate};
 use homing_core::levels::auto_bright;
 use homing_core::{
@@ -49,7 +51,7 @@ pub struct Pipeline {
     median: Option<usize>,
     near: usize,
     schedule: Schedule,
-    masks: Masks,
+    masks: Arc<Masks>,
     searcher: OwnedSearcher,
     shrunk: Vec<u8>,
     tracker: Tracker,
@@ -139,7 +141,7 @@ impl Pipeline {
             median: None,
             near: config.target.near,
             schedule,
-            masks,
+            masks: Arc::new(masks),
             searcher,
             shrunk: vec![0u8; (fw / 2).max(1) * (fh / 2).max(1)],
             tracker: Tracker::new(config.track_config())?,
@@ -182,7 +184,7 @@ impl Pipeline {
     }
 
     /// The masks, per band and angle.
-    pub fn masks(&self) -> &Masks {
+    pub fn masks(&self) -> &Arc<Masks> {
         &self.masks
     }
 

@@ -16,6 +16,7 @@ use homing_core::{Command, FrameRef};
 use homing_drive::{DriveError, FailSafe, Motors, Trip};
 
 use crate::config::RobotConfig;
+use crate::live::{Live, Stats};
 use crate::notify::Notifier;
 use crate::pipeline::{Outcome, Pipeline, PipelineError};
 use crate::target::Shape;
@@ -171,6 +172,37 @@ pub struct Robot<S> {
     reached: bool,
     unavailable: bool,
     done: Option<End>,
+    live: Option<Live>,
+    rate: Rate,
+}
+
+/// Frames per second and mean processing time, over about a second at a time.
+struct Rate {
+    since: Instant,
+    frames: u64,
+    process_us: f64,
+    /// The last second's (fps, mean µs).
+    last: (f64, f64),
+}
+
+impl Rate {
+    /// Counts a frame that took `process_us`; gives the last second's figures.
+    fn tick(&mut self, process_us: f64) -> (f64, f64) {
+        self.frames += 1;
+        self.process_us += process_us;
+        let seconds = self.since.elapsed().as_secs_f64();
+        if seconds >= 1.0 || self.last.0 == 0.0 {
+            self.last = (
+                self.frames as f64 / seconds.max(1e-6),
+                self.process_us / self.frames as f64,
+            );
+            if seconds >= 1.0 {
+                (self.frames, self.process_us) = (0, 0.0);
+                self.since = Instant::now();
+            }
+        }
+        self.last
+    }
 }
 
 impl<S: FrameSource> Robot<S> {
@@ -203,7 +235,19 @@ impl<S: FrameSource> Robot<S> {
             reached: false,
             unavailable: false,
             done: None,
+            live: None,
+            rate: Rate {
+                since: Instant::now(),
+                frames: 0,
+                process_us: 0.0,
+                last: (0.0, 0.0),
+            },
         })
+    }
+
+    /// Shows every frame, its outcome and the loop's figures on `live`.
+    pub fn serve(&mut self, live: Live) {
+        self.live = Some(live);
     }
 
     /// The fail-safe, to install signal handling and the panic hook.
@@ -262,6 +306,9 @@ impl<S: FrameSource> Robot<S> {
     /// flushes the telemetry and gives the summary.
     pub fn finish(&mut self, end: End) -> Result<Summary, RunError> {
         self.done = Some(end);
+        if let Some(live) = &self.live {
+            live.end();
+        }
         self.notifier.stopping();
         let _ = self.motors.apply(Command::Stop);
         self.telemetry.flush().map_err(RunError::Telemetry)?;
@@ -346,6 +393,24 @@ impl<S: FrameSource> Robot<S> {
                 process_us,
             })
             .map_err(RunError::Telemetry)?;
+        if let Some(live) = &self.live {
+            let (fps, process_us) = self.rate.tick(process_us);
+            live.update(&Stats {
+                frames: self.summary.frames,
+                fps,
+                process_us,
+                median: outcome.median,
+                command,
+                status: outcome.status.name(),
+                found: outcome.found.is_some(),
+                dropped: self.summary.dropped,
+                skipped: self.summary.skipped,
+                faults: self.summary.faults,
+                reached: self.reached || outcome.decision.reached,
+                ended: false,
+            });
+            live.publish(&captured.frame, &outcome, command, pipeline.masks());
+        }
         self.status.add(process_us);
         let since = self.last_status.elapsed();
         if !self.options.quiet && since >= Duration::from_secs(1) {

@@ -5,28 +5,51 @@
 //! test harness (`harness = false`), so no other thread runs while it counts:
 //! libtest's own thread allocates to report a test running over 60 seconds,
 //! as this one does under qemu.
+//!
+//! Then again with the live view serving and a viewer reading the stream:
+//! the encoder and connection threads allocate (each JPEG is a new buffer),
+//! so there the count is of the loop's own thread.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 
 use homing_robot::sim::{Scenario, Sim, DEADMAN};
-use homing_robot::{Options, Robot, RobotConfig, Step, Telemetry};
+use homing_robot::{Live, Options, Robot, RobotConfig, Step, Telemetry};
 
 /// The system allocator, counting allocations in all threads.
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+/// Allocations made by threads that have set [`COUNTED`].
+static IN_COUNTED_THREADS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// This thread's allocations go to [`IN_COUNTED_THREADS`] too.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        IN_COUNTED_THREADS.fetch_add(1, Ordering::SeqCst);
+    }
+}
 
 #[allow(
     unsafe_code,
     reason = "a counting global allocator: GlobalAlloc is an unsafe trait, and it forwards to \
               the system allocator's unsafe methods"
 )]
-// SAFETY: forwards every call unchanged to the system allocator; the counter
-// is a static atomic, which allocates nothing.
+// SAFETY: forwards every call unchanged to the system allocator; the counters
+// are static atomics and a const-initialised thread-local `Cell` without a
+// destructor, none of which allocates.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: the caller's contract for `alloc` is passed on as is.
         unsafe { System.alloc(layout) }
     }
@@ -35,7 +58,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: the caller's contract for `realloc` is passed on as is.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -47,6 +70,86 @@ static GLOBAL: Counting = Counting;
 fn main() {
     a_thousand_frames_of_the_loop_allocate_nothing();
     println!("a thousand frames of the loop allocate nothing: ok");
+    the_loop_allocates_nothing_while_a_viewer_watches();
+    println!("the loop allocates nothing while a viewer watches: ok");
+}
+
+fn small() -> Scenario {
+    let small = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/sim/small.toml");
+    Scenario::load(std::path::Path::new(small)).unwrap()
+}
+
+fn the_loop_allocates_nothing_while_a_viewer_watches() {
+    let live = Live::serve("127.0.0.1:0".parse().unwrap(), 4).unwrap();
+    let sim = Sim::new(small()).unwrap();
+    let mut robot = Robot::new(
+        sim.camera(),
+        sim.motors(),
+        DEADMAN,
+        RobotConfig::default(),
+        None,
+        Telemetry::none(),
+        Options {
+            keep_running: true,
+            quiet: true,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    robot.serve(live.clone());
+    // The viewer: reads the stream and counts its parts.
+    let parts = Arc::new(AtomicUsize::new(0));
+    let stop = Arc::new(AtomicBool::new(false));
+    let viewer = {
+        let (parts, stop) = (parts.clone(), stop.clone());
+        let mut conn = TcpStream::connect(live.address()).unwrap();
+        conn.write_all(b"GET /stream.mjpeg HTTP/1.1\r\nHost: test\r\n\r\n")
+            .unwrap();
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; 1 << 16];
+            let mut tail = Vec::new();
+            while !stop.load(Ordering::SeqCst) {
+                let n = conn.read(&mut buf).unwrap();
+                assert!(n > 0, "the stream ended");
+                tail.extend_from_slice(&buf[..n]);
+                let marker = b"--homing-frame\r\n";
+                while let Some(at) = tail.windows(marker.len()).position(|w| w == marker) {
+                    parts.fetch_add(1, Ordering::SeqCst);
+                    tail.drain(..at + marker.len());
+                }
+                let keep = tail.len().saturating_sub(marker.len());
+                tail.drain(..keep);
+            }
+        })
+    };
+    // Warm up until the viewer has had frames (the slot's buffers are
+    // made for the frame size by then).
+    let mut warm = 0;
+    while parts.load(Ordering::SeqCst) < 3 {
+        assert!(matches!(robot.step().unwrap(), Step::Frame(_)));
+        warm += 1;
+        assert!(warm < 5_000, "no frame reached the viewer");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let seen = parts.load(Ordering::SeqCst);
+    COUNTED.with(|c| c.set(true));
+    let before = IN_COUNTED_THREADS.load(Ordering::SeqCst);
+    for _ in 0..1_000 {
+        assert!(matches!(robot.step().unwrap(), Step::Frame(_)));
+        // At a camera's pace, so that the viewer gets many of the frames.
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let allocated = IN_COUNTED_THREADS.load(Ordering::SeqCst) - before;
+    COUNTED.with(|c| c.set(false));
+    let shown = parts.load(Ordering::SeqCst) - seen;
+    stop.store(true, Ordering::SeqCst);
+    drop(robot);
+    assert_eq!(
+        allocated, 0,
+        "allocations in the loop's thread in 1000 frames"
+    );
+    assert!(shown >= 20, "only {shown} frames reached the viewer");
+    drop(viewer);
 }
 
 fn a_thousand_frames_of_the_loop_allocate_nothing() {

@@ -36,7 +36,7 @@ mod tables;
 #[cfg(test)]
 mod tests;
 
-pub use encode::{encode_gray, EncodeError};
+pub use encode::{encode_gray, encode_rgb, EncodeError};
 pub use error::{Data, JpegError, Scan, Segment, Table, Unsupported};
 use huffman::Huffman;
 use idct::Idct;

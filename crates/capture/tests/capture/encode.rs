@@ -3,7 +3,7 @@
 //! was given, within the loss its quality allows.
 
 use homing_capture::decode::Decoder;
-use homing_capture::jpeg::{encode_gray, EncodeError};
+use homing_capture::jpeg::{encode_gray, encode_rgb, EncodeError};
 use homing_capture::synthetic::{Rng, Scene};
 use homing_core::FrameMut;
 
@@ -114,5 +114,98 @@ fn bad_sizes_are_refused() {
         })
     );
     assert!(encode_gray(&[0; 1], 70_000, 1, 90, &mut out).is_err());
+    assert!(out.is_empty());
+}
+
+/// `pixels` (RGB) through the colour encoder and back through `image`'s
+/// decoder, and through ours (its luma).
+fn round_trip_rgb(pixels: &[u8], w: usize, h: usize, quality: u8) -> (Vec<u8>, Vec<u8>) {
+    let mut jpeg = Vec::new();
+    encode_rgb(pixels, w, h, quality, &mut jpeg).unwrap();
+    let rgb = image::load_from_memory(&jpeg).unwrap().into_rgb8();
+    assert_eq!((rgb.width() as usize, rgb.height() as usize), (w, h));
+    let mut luma = Vec::new();
+    assert_eq!(Decoder::new().jpeg(&jpeg, &mut luma).unwrap(), (w, h));
+    luma.truncate(w * h);
+    (rgb.into_raw(), luma)
+}
+
+#[test]
+fn colour_frames_come_back_in_colour() {
+    // Flat colours at odd sizes: every pixel within a few levels, each channel.
+    for colour in [
+        [0u8, 0, 0],
+        [255, 255, 255],
+        [230, 0, 0],
+        [0, 200, 0],
+        [0, 200, 255],
+    ] {
+        for (w, h) in [(1, 1), (15, 17), (33, 8), (1, 40)] {
+            let pixels: Vec<u8> = colour.iter().copied().cycle().take(3 * w * h).collect();
+            let (back, luma) = round_trip_rgb(&pixels, w, h, 90);
+            let worst = pixels
+                .iter()
+                .zip(&back)
+                .map(|(&a, &b)| (a as i32 - b as i32).abs())
+                .max()
+                .unwrap();
+            assert!(worst <= 6, "{colour:?} at {w}x{h}: off by {worst}");
+            let y = 0.299 * colour[0] as f64 + 0.587 * colour[1] as f64 + 0.114 * colour[2] as f64;
+            assert!(
+                luma.iter().all(|&v| (v as f64 - y).abs() <= 2.0),
+                "{colour:?} luma"
+            );
+        }
+    }
+    // A gray scene with coloured lines (what the live view draws) keeps its
+    // picture, and its lines stay coloured.
+    let (w, h) = (160, 120);
+    let mut gray = vec![0u8; w * h];
+    Scene {
+        object_x: 100.0,
+        object_y: 60.0,
+        noise_percent: 0,
+        ..Scene::default()
+    }
+    .render(&mut FrameMut::packed(&mut gray, w, h).unwrap());
+    let mut pixels: Vec<u8> = gray.iter().flat_map(|&v| [v, v, v]).collect();
+    for x in 0..w {
+        for y in 40..42 {
+            pixels[3 * (y * w + x)..][..3].copy_from_slice(&[0, 200, 0]);
+        }
+    }
+    let (back, luma) = round_trip_rgb(&pixels, w, h, 90);
+    assert!(
+        psnr(&pixels, &back) > 28.0,
+        "{:.1} dB",
+        psnr(&pixels, &back)
+    );
+    let (r, g, b) = (
+        back[3 * (40 * w + 50)],
+        back[3 * (40 * w + 50) + 1],
+        back[3 * (40 * w + 50) + 2],
+    );
+    assert!(
+        g as i32 > r as i32 + 60 && g as i32 > b as i32 + 60,
+        "line is ({r}, {g}, {b})"
+    );
+    let y: Vec<u8> = pixels
+        .chunks(3)
+        .map(|p| (0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64).round() as u8)
+        .collect();
+    assert!(psnr(&y, &luma) > 30.0, "luma {:.1} dB", psnr(&y, &luma));
+}
+
+#[test]
+fn colour_sizes_are_checked() {
+    let mut out = Vec::new();
+    assert_eq!(
+        encode_rgb(&[0; 47], 4, 4, 90, &mut out),
+        Err(EncodeError::Short {
+            got: 47,
+            needed: 48
+        })
+    );
+    assert!(encode_rgb(&[], 0, 1, 90, &mut out).is_err());
     assert!(out.is_empty());
 }

@@ -19,8 +19,8 @@ use homing_capture::{CaptureError, Captured, Corruption, FrameInfo, FrameSource}
 use homing_core::Command;
 use homing_drive::{DriveError, Motors};
 
-pub use plot::trajectory;
-pub use run::{simulate, SimError, SimResult};
+pub use plot::{draw, trajectory, Map};
+pub use run::{simulate, Extras, SimError, SimResult};
 pub use scenario::{MaskSource, Scenario};
 pub use world::{Pose, World};
 
@@ -83,6 +83,17 @@ impl Sim {
     /// The world, locked.
     pub fn world(&self) -> MutexGuard<'_, World> {
         lock(&self.world)
+    }
+
+    /// The top-down map now, as PNG bytes (the world is locked only to copy
+    /// what the map shows).
+    pub fn map_png(&self) -> Vec<u8> {
+        let map = Map::of(&self.world());
+        let img = draw(&map);
+        let mut png = Vec::new();
+        // Encoding into memory cannot fail for an RGB image.
+        let _ = img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png);
+        png
     }
 
     /// The object's shape as a target (`None` for a disc: the default window).

@@ -2,7 +2,39 @@
 
 use image::{Rgb, RgbImage};
 
-use crate::sim::World;
+use crate::sim::{Pose, World};
+
+/// What the map shows, copied out of the world (so that drawing it holds
+/// no lock on the world).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    /// The room: x0, y0, x1, y1, metres.
+    pub room: (f64, f64, f64, f64),
+    /// The distractors: x, y, radius, metres.
+    pub distractors: Vec<(f64, f64, f64)>,
+    /// The object's centre, metres.
+    pub object: (f64, f64),
+    /// The object's radius, metres.
+    pub object_radius: f64,
+    /// The robot's trail, metres.
+    pub trail: Vec<(f32, f32)>,
+    /// The robot now.
+    pub pose: Pose,
+}
+
+impl Map {
+    /// The map of `world` as it is now.
+    pub fn of(world: &World) -> Map {
+        Map {
+            room: world.room(),
+            distractors: world.distractors().collect(),
+            object: world.object(),
+            object_radius: world.object_radius(),
+            trail: world.trail().points().to_vec(),
+            pose: world.pose(),
+        }
+    }
+}
 
 /// Pixels per metre of the map, at most; large rooms get fewer.
 const PER_METRE: f64 = 60.0;
@@ -13,7 +45,12 @@ const MAX_SIDE: f64 = 900.0;
 /// the object black, the trail blue from the start (green) to the robot
 /// (red, with a heading tick).
 pub fn trajectory(world: &World) -> RgbImage {
-    let (x0, y0, x1, y1) = world.room();
+    draw(&Map::of(world))
+}
+
+/// [`trajectory`] of a copied-out map.
+pub fn draw(map: &Map) -> RgbImage {
+    let (x0, y0, x1, y1) = map.room;
     let scale = PER_METRE.min(MAX_SIDE / (x1 - x0).max(y1 - y0));
     let (w, h) = (
         ((x1 - x0) * scale) as u32 + 1,
@@ -33,17 +70,17 @@ pub fn trajectory(world: &World) -> RgbImage {
             }
         }
     };
-    for (x, y, r) in world.distractors() {
+    for &(x, y, r) in &map.distractors {
         disc(&mut img, to_px(x, y), r * scale, Rgb([130, 130, 130]));
     }
-    let (ox, oy) = world.object();
+    let (ox, oy) = map.object;
     disc(
         &mut img,
         to_px(ox, oy),
-        world.object_radius() * scale,
+        map.object_radius * scale,
         Rgb([20, 20, 20]),
     );
-    let points = world.trail().points();
+    let points = &map.trail;
     for pair in points.windows(2) {
         let (a, b) = (
             to_px(pair[0].0 as f64, pair[0].1 as f64),
@@ -68,7 +105,7 @@ pub fn trajectory(world: &World) -> RgbImage {
             Rgb([20, 170, 40]),
         );
     }
-    let pose = world.pose();
+    let pose = map.pose;
     let at = to_px(pose.x, pose.y);
     disc(&mut img, at, 5.0, Rgb([220, 30, 30]));
     for i in 0..12 {

@@ -2,13 +2,28 @@
 
 use std::fmt;
 use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
 
 use crate::config::{ConfigError, RobotConfig};
 use crate::draw::annotate;
+use crate::live::Live;
 use crate::robot::{Options, Robot, RunError, Step, Summary};
 use crate::sim::{Scenario, Sim, DEADMAN};
 use crate::target::Shape;
 use crate::telemetry::Telemetry;
+
+/// What a scenario's run does besides running.
+#[derive(Clone, Default)]
+pub struct Extras<'a> {
+    /// Write every annotated frame and the top-down map to this folder.
+    pub record: Option<&'a Path>,
+    /// Show the run on this live view (with the map).
+    pub live: Option<Live>,
+    /// Run at the camera's frame rate (simulated time = wall time) instead
+    /// of as fast as the loop goes.
+    pub realtime: bool,
+}
 
 /// How a scenario went.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,15 +70,15 @@ impl std::error::Error for SimError {}
 /// Runs `scenario` with the robot configured by `config` (its `[camera]`
 /// and `[motors]` are the simulator's own); the target is the config's if it
 /// names one, else the scenario's mask, else the default window. The frame
-/// limit is the scenario's budget unless `options` sets one. With `record`,
-/// writes every annotated frame and the top-down map there.
+/// limit is the scenario's budget unless `options` sets one; see [`Extras`].
 pub fn simulate(
     scenario: Scenario,
     config: &RobotConfig,
     mut options: Options,
     telemetry: Telemetry,
-    record: Option<&Path>,
+    extras: Extras<'_>,
 ) -> Result<SimResult, SimError> {
+    let record = extras.record;
     options.frames = options.frames.or(Some(scenario.frames));
     let name = scenario.name.clone();
     let sim = Sim::new(scenario).map_err(SimError::Config)?;
@@ -78,6 +93,12 @@ pub fn simulate(
         options,
     )
     .map_err(SimError::Run)?;
+    if let Some(live) = extras.live {
+        let map = sim.clone();
+        live.set_map(Arc::new(move || map.map_png()));
+        robot.serve(live);
+    }
+    let started = Instant::now();
     if let Some(dir) = record {
         std::fs::create_dir_all(dir)
             .map_err(|e| SimError::Record(format!("{}: cannot create: {e}", dir.display())))?;
@@ -87,6 +108,10 @@ pub fn simulate(
             Step::Done(end) => break robot.finish(end).map_err(SimError::Run)?,
             Step::Waiting => {}
             Step::Frame(outcome) => {
+                if extras.realtime {
+                    let t = sim.world().time();
+                    std::thread::sleep(t.saturating_sub(started.elapsed()));
+                }
                 if let (Some(dir), Some(frame), Some(p)) = (record, robot.frame(), robot.pipeline())
                 {
                     let mask = outcome.found.map(|f| &p.masks().band(outcome.band)[f.mask]);

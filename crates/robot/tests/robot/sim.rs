@@ -1,7 +1,7 @@
 //! The robot loop end to end in the simulator, its config and scenario files.
 
 use homing_robot::sim::scenario::BUILT_IN;
-use homing_robot::sim::{simulate, Scenario, Sim, DEADMAN};
+use homing_robot::sim::{simulate, Extras, Scenario, Sim, DEADMAN};
 use homing_robot::{ConfigError, End, Options, Overrides, Robot, RobotConfig, Step, Telemetry};
 
 fn quiet() -> Options {
@@ -27,7 +27,7 @@ fn every_built_in_scenario_is_reached() {
             &RobotConfig::default(),
             quiet(),
             Telemetry::none(),
-            None,
+            Extras::default(),
         )
         .unwrap();
         assert!(r.reached, "{name}: not reached: {r:?}");
@@ -60,7 +60,7 @@ fn the_small_scenario_is_reached_everywhere() {
         &RobotConfig::default(),
         quiet(),
         Telemetry::none(),
-        None,
+        Extras::default(),
     )
     .unwrap();
     assert!(r.reached && r.final_distance_m < 0.8, "{r:?}");
