@@ -290,7 +290,7 @@ pub struct BenchArgs {
     pub save_scene: Option<PathBuf>,
     /// Only these stages, comma-separated: gray, negate, median, scan, detect,
     /// frame, search, track [default: all].
-    #[arg(long, value_delimiter = ',', value_parser = ["gray", "negate", "median", "scan", "detect", "frame", "search", "track"])]
+    #[arg(long, value_delimiter = ',', value_parser = ["gray", "negate", "median", "scan", "detect", "frame", "search", "track", "view"])]
     pub stage: Vec<String>,
 }
 

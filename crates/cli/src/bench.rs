@@ -12,6 +12,7 @@ use serde_json::json;
 use std::hint::black_box;
 use std::time::Instant;
 
+use homing_robot::live::view_jpeg;
 use homing_robot::{Pipeline, RobotConfig};
 
 /// The object window every scan and detect stage uses.
@@ -131,7 +132,7 @@ pub fn run(a: &BenchArgs) -> Result<(), CliError> {
 /// derived filter schedule): `search`, the whole frame with no track yet;
 /// `track`, the steady state of a confirmed track (a region, three angles).
 fn robot_stages(b: &mut Bench, frame: &FrameRef<'_>) -> Result<(), CliError> {
-    if !b.wants("search") && !b.wants("track") {
+    if !b.wants("search") && !b.wants("track") && !b.wants("view") {
         return Ok(());
     }
     let size = (frame.width(), frame.height());
@@ -157,6 +158,13 @@ fn robot_stages(b: &mut Bench, frame: &FrameRef<'_>) -> Result<(), CliError> {
             .map(black_box)
             .map(drop)
             .map_err(rt)
+    })?;
+    let outcome = pipeline.process(frame, t + 33).map_err(rt)?;
+    b.stage("view", None, || {
+        view_jpeg(frame, &outcome, outcome.decision.command, pipeline.masks())
+            .map(black_box)
+            .map(drop)
+            .ok_or_else(|| CliError::Runtime("the frame is too large for a JPEG".into()))
     })
 }
 

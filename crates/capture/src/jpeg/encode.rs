@@ -98,16 +98,17 @@ fn codes<const N: usize>(table: &([u8; 16], [u8; N])) -> [Code; 256] {
 /// Entropy-coded bits, with 0xFF bytes stuffed.
 struct BitWriter<'a> {
     out: &'a mut Vec<u8>,
-    acc: u32,
+    acc: u64,
     n: u32,
 }
 
 impl BitWriter<'_> {
+    /// Appends the low `len` (at most 32) bits of `bits`.
     fn put(&mut self, bits: u32, len: u32) {
         if len == 0 {
             return;
         }
-        self.acc = (self.acc << len) | (bits & ((1 << len) - 1));
+        self.acc = (self.acc << len) | (bits as u64 & ((1 << len) - 1));
         self.n += len;
         while self.n >= 8 {
             self.n -= 8;
@@ -148,7 +149,6 @@ pub fn encode_gray(
     check(pixels, width, height, 1)?;
     let luma = Component::new(&LUMA_QUANT, quality, &DC_LUMA, &AC_LUMA);
     header(out, width, height, &[&luma], &[(0x11, 0)]);
-    let cos = dct_table();
     let mut bits = BitWriter { out, acc: 0, n: 0 };
     let mut previous = 0i32;
     let mut block = [0f32; 64];
@@ -158,7 +158,7 @@ pub fn encode_gray(
                 let (x, y) = ((bx + i % 8).min(width - 1), (by + i / 8).min(height - 1));
                 *b = pixels[y * width + x] as f32 - 128.0;
             }
-            luma.block(&mut bits, &block, &cos, &mut previous);
+            luma.block(&mut bits, &mut block, &mut previous);
         }
     }
     bits.finish();
@@ -186,35 +186,47 @@ pub fn encode_rgb(
         &[&luma, &chroma],
         &[(0x22, 0), (0x11, 1), (0x11, 1)],
     );
-    let cos = dct_table();
+    // The planes, padded to whole MCUs by repeating the last column and
+    // row: Y at full size, Cb and Cr at half size each way (2×2 means).
+    let (pw, ph) = (width.div_ceil(16) * 16, height.div_ceil(16) * 16);
+    let (cw, ch) = (pw / 2, ph / 2);
+    let mut y = vec![0f32; pw * ph];
+    let (mut cb, mut cr) = (vec![0f32; cw * ch], vec![0f32; cw * ch]);
+    let column: Vec<usize> = (0..pw).map(|x| 3 * x.min(width - 1)).collect();
+    for cy in 0..ch {
+        let rows = [2 * cy, 2 * cy + 1].map(|r| &pixels[3 * width * r.min(height - 1)..]);
+        for cx in 0..cw {
+            let (mut sb, mut sr) = (0.0, 0.0);
+            for (dy, row) in rows.iter().enumerate() {
+                for dx in 0..2 {
+                    let p = &row[column[2 * cx + dx]..][..3];
+                    let (r, g, b) = (p[0] as f32, p[1] as f32, p[2] as f32);
+                    y[(2 * cy + dy) * pw + 2 * cx + dx] = 0.299 * r + 0.587 * g + 0.114 * b - 128.0;
+                    sb += -0.168_736 * r - 0.331_264 * g + 0.5 * b;
+                    sr += 0.5 * r - 0.418_688 * g - 0.081_312 * b;
+                }
+            }
+            cb[cy * cw + cx] = sb * 0.25;
+            cr[cy * cw + cx] = sr * 0.25;
+        }
+    }
     let mut bits = BitWriter { out, acc: 0, n: 0 };
     let mut previous = [0i32; 3];
-    // One 16×16 MCU as Y, Cb, Cr planes, edges repeating the last pixel.
-    let (mut y, mut cb, mut cr) = ([0f32; 256], [0f32; 256], [0f32; 256]);
     let mut block = [0f32; 64];
-    for my in (0..height).step_by(16) {
-        for mx in (0..width).step_by(16) {
-            for i in 0..256 {
-                let (px, py) = ((mx + i % 16).min(width - 1), (my + i / 16).min(height - 1));
-                let p = &pixels[3 * (py * width + px)..][..3];
-                let (r, g, b) = (p[0] as f32, p[1] as f32, p[2] as f32);
-                y[i] = 0.299 * r + 0.587 * g + 0.114 * b - 128.0;
-                cb[i] = -0.168_736 * r - 0.331_264 * g + 0.5 * b;
-                cr[i] = 0.5 * r - 0.418_688 * g - 0.081_312 * b;
-            }
+    let load = |block: &mut [f32; 64], plane: &[f32], stride: usize, x: usize, y: usize| {
+        for (r, row) in block.chunks_exact_mut(8).enumerate() {
+            row.copy_from_slice(&plane[(y + r) * stride + x..][..8]);
+        }
+    };
+    for my in (0..ph).step_by(16) {
+        for mx in (0..pw).step_by(16) {
             for (ox, oy) in [(0, 0), (8, 0), (0, 8), (8, 8)] {
-                for (i, v) in block.iter_mut().enumerate() {
-                    *v = y[(oy + i / 8) * 16 + ox + i % 8];
-                }
-                luma.block(&mut bits, &block, &cos, &mut previous[0]);
+                load(&mut block, &y, pw, mx + ox, my + oy);
+                luma.block(&mut bits, &mut block, &mut previous[0]);
             }
             for (plane, c) in [(&cb, 1), (&cr, 2)] {
-                for (i, v) in block.iter_mut().enumerate() {
-                    let (x, y) = (2 * (i % 8), 2 * (i / 8));
-                    let at = |dx: usize, dy: usize| plane[(y + dy) * 16 + x + dx];
-                    *v = (at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1)) * 0.25;
-                }
-                chroma.block(&mut bits, &block, &cos, &mut previous[c]);
+                load(&mut block, plane, cw, mx / 2, my / 2);
+                chroma.block(&mut bits, &mut block, &mut previous[c]);
             }
         }
     }
@@ -241,6 +253,8 @@ fn check(pixels: &[u8], width: usize, height: usize, channels: usize) -> Result<
 /// One component's quantisation and Huffman tables.
 struct Component<'t> {
     quant: [u16; 64],
+    /// What multiplies [`fdct`]'s output to give the quantised coefficient.
+    divisor: [f32; 64],
     dc: [Code; 256],
     ac: [Code; 256],
     dc_spec: (&'t [u8; 16], &'t [u8]),
@@ -257,9 +271,12 @@ impl<'t> Component<'t> {
     ) -> Self {
         let q = quality.clamp(1, 100) as u32;
         let scale = if q < 50 { 5000 / q } else { 200 - 2 * q };
+        let quant: [u16; 64] =
+            core::array::from_fn(|i| ((base[i] as u32 * scale + 50) / 100).clamp(1, 255) as u16);
         Component {
-            quant: core::array::from_fn(|i| {
-                ((base[i] as u32 * scale + 50) / 100).clamp(1, 255) as u16
+            quant,
+            divisor: core::array::from_fn(|i| {
+                1.0 / (quant[i] as f32 * AAN_SCALE[i / 8] * AAN_SCALE[i % 8] * 8.0)
             }),
             dc: codes(dc),
             ac: codes(ac),
@@ -268,22 +285,26 @@ impl<'t> Component<'t> {
         }
     }
 
-    /// Codes one 8×8 block of level-shifted samples; `previous` is the
-    /// component's last DC.
-    fn block(&self, bits: &mut BitWriter<'_>, block: &[f32; 64], cos: &Cos, previous: &mut i32) {
-        let coef = fdct(block, cos);
+    /// Codes one 8×8 block of level-shifted samples (transformed in place);
+    /// `previous` is the component's last DC.
+    fn block(&self, bits: &mut BitWriter<'_>, block: &mut [f32; 64], previous: &mut i32) {
+        fdct(block);
         // Within the standard tables' categories: AC to 10 bits, DC to 11.
         let z: [i32; 64] = core::array::from_fn(|k| {
             let i = ZIGZAG[k] as usize;
             let limit = if k == 0 { 2047 } else { 1023 };
-            ((coef[i] / self.quant[i] as f32).round() as i32).clamp(-limit, limit)
+            let v = block[i] * self.divisor[i];
+            // Rounded half away from zero; `as` saturates.
+            ((v + 0.5f32.copysign(v)) as i32).clamp(-limit, limit)
         });
         let diff = (z[0] - *previous).clamp(-2047, 2047);
         *previous += diff;
         let (size, value) = category(diff);
         let c = self.dc[size as usize];
-        bits.put(c.bits as u32, c.len as u32);
-        bits.put(value, size);
+        bits.put(
+            (c.bits as u32) << size | (value & ((1 << size) - 1)),
+            c.len as u32 + size,
+        );
         let mut run = 0;
         for &v in &z[1..] {
             if v == 0 {
@@ -297,8 +318,11 @@ impl<'t> Component<'t> {
             }
             let (size, value) = category(v);
             let c = self.ac[(run << 4 | size) as usize];
-            bits.put(c.bits as u32, c.len as u32);
-            bits.put(value, size);
+            // A code is at most 16 bits and its value 10: one put.
+            bits.put(
+                (c.bits as u32) << size | (value & ((1 << size) - 1)),
+                c.len as u32 + size,
+            );
             run = 0;
         }
         if run > 0 {
@@ -346,36 +370,119 @@ fn header(
     out.extend_from_slice(&[0, 63, 0]);
 }
 
-/// The DCT's basis, as [u][x].
-type Cos = [[f32; 8]; 8];
+/// The factors [`fdct`]'s outputs are off by, per row and column (libjpeg's
+/// `aanscalefactor`: `cos(k π / 16) √2`, 1 for k = 0).
+const AAN_SCALE: [f32; 8] = [
+    1.0,
+    1.387_039_8,
+    1.306_563,
+    1.175_875_6,
+    1.0,
+    0.785_695,
+    0.541_196_1,
+    0.275_899_38,
+];
 
-/// `cos((2x + 1) u π / 16)` scaled by the DCT's `c(u) / 2`, as [u][x].
-fn dct_table() -> Cos {
-    core::array::from_fn(|u| {
-        let c = if u == 0 {
-            std::f32::consts::FRAC_1_SQRT_2
-        } else {
-            1.0
-        };
-        core::array::from_fn(|x| {
-            0.5 * c * (((2 * x + 1) as f32) * u as f32 * std::f32::consts::PI / 16.0).cos()
-        })
-    })
+/// The 8×8 forward DCT of `block` (row-major) in place, rows then columns,
+/// by Arai, Agui and Nakajima's factorisation as libjpeg's `jfdctflt.c` has
+/// it: 5 multiplications per 8 points. Coefficient (u, v) comes out
+/// `8 × AAN_SCALE[v] × AAN_SCALE[u]` times the JPEG DCT's.
+fn fdct(block: &mut [f32; 64]) {
+    for row in block.chunks_exact_mut(8) {
+        fdct8(row, 1);
+    }
+    for column in 0..8 {
+        fdct8(&mut block[column..], 8);
+    }
 }
 
-/// The 8×8 forward DCT of `block` (row-major), separably: rows, then columns.
-fn fdct(block: &[f32; 64], cos: &Cos) -> [f32; 64] {
-    let mut rows = [0f32; 64];
-    for y in 0..8 {
-        for u in 0..8 {
-            rows[y * 8 + u] = (0..8).map(|x| cos[u][x] * block[y * 8 + x]).sum();
+/// One 8-point AAN DCT on `d[0]`, `d[step]`, … `d[7 × step]`.
+fn fdct8(d: &mut [f32], step: usize) {
+    let at = |i: usize| i * step;
+    let (t0, t7) = (d[at(0)] + d[at(7)], d[at(0)] - d[at(7)]);
+    let (t1, t6) = (d[at(1)] + d[at(6)], d[at(1)] - d[at(6)]);
+    let (t2, t5) = (d[at(2)] + d[at(5)], d[at(2)] - d[at(5)]);
+    let (t3, t4) = (d[at(3)] + d[at(4)], d[at(3)] - d[at(4)]);
+    // The even part.
+    let (t10, t13) = (t0 + t3, t0 - t3);
+    let (t11, t12) = (t1 + t2, t1 - t2);
+    d[at(0)] = t10 + t11;
+    d[at(4)] = t10 - t11;
+    let z1 = (t12 + t13) * std::f32::consts::FRAC_1_SQRT_2;
+    d[at(2)] = t13 + z1;
+    d[at(6)] = t13 - z1;
+    // The odd part.
+    let (t10, t11, t12) = (t4 + t5, t5 + t6, t6 + t7);
+    let z5 = (t10 - t12) * 0.382_683_43;
+    let z2 = 0.541_196_1 * t10 + z5;
+    let z4 = 1.306_563 * t12 + z5;
+    let z3 = t11 * std::f32::consts::FRAC_1_SQRT_2;
+    let (z11, z13) = (t7 + z3, t7 - z3);
+    d[at(5)] = z13 + z2;
+    d[at(3)] = z13 - z2;
+    d[at(1)] = z11 + z4;
+    d[at(7)] = z11 - z4;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{fdct, AAN_SCALE};
+
+    /// The JPEG DCT by its definition.
+    fn naive(block: &[f32; 64]) -> [f32; 64] {
+        let c = |k: usize| {
+            if k == 0 {
+                std::f64::consts::FRAC_1_SQRT_2
+            } else {
+                1.0
+            }
+        };
+        core::array::from_fn(|i| {
+            let (v, u) = (i / 8, i % 8);
+            let mut sum = 0.0;
+            for y in 0..8 {
+                for x in 0..8 {
+                    let cx = (((2 * x + 1) * u) as f64 * std::f64::consts::PI / 16.0).cos();
+                    let cy = (((2 * y + 1) * v) as f64 * std::f64::consts::PI / 16.0).cos();
+                    sum += block[y * 8 + x] as f64 * cx * cy;
+                }
+            }
+            (0.25 * c(u) * c(v) * sum) as f32
+        })
+    }
+
+    #[test]
+    fn the_fast_dct_is_the_dct_scaled() {
+        let mut seed = 7u32;
+        let blocks = (0..200).map(|n| {
+            core::array::from_fn(|i| match n {
+                0 => -128.0,
+                1 => 127.0,
+                2 => {
+                    if i % 2 == 0 {
+                        -128.0
+                    } else {
+                        127.0
+                    }
+                }
+                _ => {
+                    seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (seed >> 24) as f32 - 128.0
+                }
+            })
+        });
+        for block in blocks {
+            let want = naive(&block);
+            let mut got = block;
+            fdct(&mut got);
+            for i in 0..64 {
+                let g = got[i] / (8.0 * AAN_SCALE[i / 8] * AAN_SCALE[i % 8]);
+                assert!(
+                    (g - want[i]).abs() < 0.01,
+                    "coefficient {i}: {g} against {}",
+                    want[i]
+                );
+            }
         }
     }
-    let mut out = [0f32; 64];
-    for v in 0..8 {
-        for u in 0..8 {
-            out[v * 8 + u] = (0..8).map(|y| cos[v][y] * rows[y * 8 + u]).sum();
-        }
-    }
-    out
 }

@@ -34,7 +34,13 @@ pub(super) fn run(shared: &Shared, quality: u8) {
                 slot.masks.clone(),
             )
         };
-        let Some(jpeg) = render(&pixels, w, h, outcome, command, masks.as_deref(), quality) else {
+        let Some(frame) = pixels
+            .get(..w * h)
+            .and_then(|p| FrameRef::packed(p, w, h).ok())
+        else {
+            continue;
+        };
+        let Some(jpeg) = render(&frame, outcome, command, masks.as_deref(), quality) else {
             continue;
         };
         let mut latest = lock(&shared.latest);
@@ -45,23 +51,21 @@ pub(super) fn run(shared: &Shared, quality: u8) {
     }
 }
 
-/// The annotated frame as a JPEG (`None` if the slot held no whole frame).
+/// The annotated frame as a JPEG (`None` if the frame is too large for one).
 pub(super) fn render(
-    pixels: &[u8],
-    w: usize,
-    h: usize,
+    frame: &FrameRef<'_>,
     outcome: Option<Outcome>,
     command: Command,
     masks: Option<&Masks>,
     quality: u8,
 ) -> Option<Vec<u8>> {
-    let frame = FrameRef::packed(pixels.get(..w * h)?, w, h).ok()?;
+    let (w, h) = (frame.width(), frame.height());
     let img = match outcome {
         Some(o) => {
             let mask = o
                 .found
                 .and_then(|f| masks.and_then(|m| m.band(o.band).get(f.mask)));
-            let mut img = annotate(&frame, &o, mask);
+            let mut img = annotate(frame, &o, mask);
             label(&mut img, &o, command);
             img
         }

@@ -71,6 +71,18 @@ pub struct Stats {
 /// The top-down map as PNG bytes, drawn when `/map.png` is asked for.
 pub type MapSource = Arc<dyn Fn() -> Vec<u8> + Send + Sync>;
 
+/// `frame` annotated with `outcome` and `command` as the stream shows it,
+/// as a JPEG: the encoder thread's work for one frame (`homing bench
+/// --stage view` times it). `None` if a side is over 65 535.
+pub fn view_jpeg(
+    frame: &FrameRef<'_>,
+    outcome: &Outcome,
+    command: Command,
+    masks: &Masks,
+) -> Option<Vec<u8>> {
+    encoder::render(frame, Some(*outcome), command, Some(masks), QUALITY)
+}
+
 /// Why the live view could not start.
 #[derive(Debug)]
 pub struct ServeError {
