@@ -12,8 +12,13 @@ use crate::draw::{annotate, label};
 use crate::pipeline::Outcome;
 use crate::target::Masks;
 
-/// Encodes each frame put in the slot, for ever.
+/// The encoder's nice value: on a single-core board the loop comes first.
+const NICE: i32 = 10;
+
+/// Encodes each frame put in the slot, for ever, at a lower priority than
+/// the loop.
 pub(super) fn run(shared: &Shared, quality: u8) {
+    lower_priority();
     let (mut pixels, mut seen) = (Vec::new(), 0);
     loop {
         let (w, h, outcome, command, masks) = {
@@ -77,4 +82,13 @@ pub(super) fn render(
     let mut jpeg = Vec::with_capacity(w * h / 4);
     encode_rgb(img.as_raw(), w, h, quality, &mut jpeg).ok()?;
     Some(jpeg)
+}
+
+/// Gives this thread the nice value [`NICE`] (best effort: a failure leaves
+/// it at the loop's priority).
+#[allow(unsafe_code, reason = "setpriority(2), a libc call")]
+fn lower_priority() {
+    // SAFETY: setpriority takes plain integers and touches no memory; on
+    // Linux, PRIO_PROCESS with who = 0 is the calling thread alone.
+    let _ = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, NICE) };
 }

@@ -6,9 +6,10 @@
 //! this frame is not shown), and only when a viewer is waiting for a frame;
 //! with none, nothing is copied or encoded. An encoder thread takes the slot
 //! (swapping buffers, so nothing is copied twice), draws the annotations and
-//! encodes a JPEG; the connection threads hand that JPEG to their viewers. A
-//! viewer that is slow only misses frames; one that stops reading is dropped
-//! after [`http::WRITE_TIMEOUT`].
+//! encodes a JPEG, at nice 10 so that on a single-core board the loop comes
+//! first; the connection threads hand that JPEG to their viewers. A viewer
+//! that is slow only misses frames; one that stops reading is dropped after
+//! [`http::WRITE_TIMEOUT`].
 //!
 //! | path | what |
 //! |---|---|
