@@ -296,30 +296,39 @@ fn a_stalled_viewer_does_not_slow_the_loop() {
         windows.sort_by(f64::total_cmp);
         (windows[2], served.figure("process_us"))
     };
-    let (none, us_none) = rate();
-    let mut stalled = served.connect();
-    stalled
-        .write_all(b"GET /stream.mjpeg HTTP/1.1\r\nHost: test\r\n\r\n")
-        .unwrap();
-    // Until the socket buffers are full and its thread waits to write: no
-    // frame is encoded for half a second.
-    let deadline = Instant::now() + Duration::from_secs(8);
-    let mut encoded = served.figure("encoded");
-    loop {
-        thread::sleep(Duration::from_millis(500));
-        let now = served.figure("encoded");
-        if now == encoded && now > 0.0 {
-            break;
+    // A viewer that connects and never reads, until the socket buffers are
+    // full and its thread waits to write: no frame encoded for half a second.
+    let stall = || {
+        let mut stalled = served.connect();
+        stalled
+            .write_all(b"GET /stream.mjpeg HTTP/1.1\r\nHost: test\r\n\r\n")
+            .unwrap();
+        let deadline = Instant::now() + Duration::from_secs(8);
+        let mut encoded = served.figure("encoded");
+        loop {
+            thread::sleep(Duration::from_millis(500));
+            let now = served.figure("encoded");
+            if now == encoded && now > 0.0 {
+                return stalled;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "the stalled viewer never stalled"
+            );
+            encoded = now;
         }
-        assert!(
-            Instant::now() < deadline,
-            "the stalled viewer never stalled"
-        );
-        encoded = now;
-    }
-    let (with_stalled, us_stalled) = rate();
-    drop(stalled);
-    let (none_again, _) = rate();
+    };
+    // Alternating, so that the machine's drift falls on both alike.
+    let (none, us_none) = rate();
+    let first = stall();
+    let (stalled_1, us_stalled) = rate();
+    drop(first);
+    let (none_2, _) = rate();
+    let second = stall();
+    let (stalled_2, _) = rate();
+    drop(second);
+    let (none_3, _) = rate();
+    let with_stalled = (stalled_1 + stalled_2) / 2.0;
     let reading = |n: usize| {
         // Viewers that left are noticed at the server's next write to them.
         let deadline = Instant::now() + Duration::from_secs(5);
@@ -349,10 +358,10 @@ fn a_stalled_viewer_does_not_slow_the_loop() {
     };
     let (one, us_one, parts_one) = reading(1);
     let (four, us_four, parts_four) = reading(4);
-    let baseline = (none + none_again) / 2.0;
+    let baseline = (none + none_2 + none_3) / 3.0;
     println!(
-        "loop fps: no viewer {none:.0} and {none_again:.0} ({us_none:.0} µs), stalled viewer \
-         {with_stalled:.0} ({us_stalled:.0} µs; {:.3} of none), one viewer {one:.0} \
+        "loop fps: no viewer {none:.0}, {none_2:.0}, {none_3:.0} ({us_none:.0} µs), stalled \
+         viewer {stalled_1:.0}, {stalled_2:.0} ({us_stalled:.0} µs; {:.3} of none), one viewer {one:.0} \
          ({us_one:.0} µs, {parts_one} frames shown), four {four:.0} ({us_four:.0} µs, \
          {parts_four} frames shown)",
         with_stalled / baseline
