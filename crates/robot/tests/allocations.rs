@@ -74,6 +74,8 @@ fn main() {
     println!("the loop allocates nothing while a viewer watches: ok");
 }
 
+/// The default scenario at 320x240 (fixtures/sim/small.toml), so that the
+/// emulated ARM runs in CI stay short; the frame size does not matter here.
 fn small() -> Scenario {
     let small = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/sim/small.toml");
     Scenario::load(std::path::Path::new(small)).unwrap()
@@ -157,10 +159,7 @@ fn a_thousand_frames_of_the_loop_allocate_nothing() {
     // object, telemetry written to a file all along.
     let path = std::env::temp_dir().join(format!("homing-alloc-{}.jsonl", std::process::id()));
     let file = std::fs::File::create(&path).unwrap();
-    // The default scenario at 320x240 (fixtures/sim/small.toml), so that the
-    // emulated ARM runs in CI stay short; the frame size does not matter here.
-    let small = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/sim/small.toml");
-    let sim = Sim::new(Scenario::load(std::path::Path::new(small)).unwrap()).unwrap();
+    let sim = Sim::new(small()).unwrap();
     let mut robot = Robot::new(
         sim.camera(),
         sim.motors(),

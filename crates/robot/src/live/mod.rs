@@ -26,6 +26,7 @@ mod shared;
 use std::fmt;
 use std::io;
 use std::net::{SocketAddr, TcpListener};
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::thread;
 
@@ -162,7 +163,28 @@ impl Live {
         command: Command,
         masks: &Arc<Masks>,
     ) {
-        self.shared.publish(frame, outcome, command, masks);
+        let shared = &self.shared;
+        if shared.waiting.load(Ordering::Acquire) == 0 {
+            return;
+        }
+        let Ok(mut slot) = shared.slot.try_lock() else {
+            return;
+        };
+        let (w, h) = (frame.width(), frame.height());
+        slot.pixels.resize(w * h, 0);
+        for (y, row) in slot.pixels.chunks_exact_mut(w.max(1)).enumerate() {
+            row.copy_from_slice(&frame.row(y)[..w]);
+        }
+        slot.width = w;
+        slot.height = h;
+        slot.outcome = Some(*outcome);
+        slot.command = command;
+        if !slot.masks.as_ref().is_some_and(|m| Arc::ptr_eq(m, masks)) {
+            slot.masks = Some(masks.clone());
+        }
+        slot.seq += 1;
+        drop(slot);
+        shared.fresh.notify_one();
     }
 
     /// The figures beside the view (skipped if a viewer is reading them).

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
-use homing_core::{Command, FrameRef};
+use homing_core::Command;
 
 use super::{MapSource, Stats};
 use crate::pipeline::Outcome;
@@ -54,7 +54,7 @@ pub(super) struct Shared {
     /// Connections being served now.
     pub connections: AtomicUsize,
     /// Viewers waiting for the next JPEG: the loop offers frames only then.
-    waiting: AtomicUsize,
+    pub waiting: AtomicUsize,
     /// The frame slot and its signal to the encoder.
     pub slot: Mutex<Slot>,
     pub fresh: Condvar,
@@ -82,37 +82,6 @@ impl Shared {
             stats: Mutex::new(Stats::default()),
             map: Mutex::new(None),
         }
-    }
-
-    /// The loop's side: see [`super::Live::publish`].
-    pub fn publish(
-        &self,
-        frame: &FrameRef<'_>,
-        outcome: &Outcome,
-        command: Command,
-        masks: &Arc<Masks>,
-    ) {
-        if self.waiting.load(Ordering::Acquire) == 0 {
-            return;
-        }
-        let Ok(mut slot) = self.slot.try_lock() else {
-            return;
-        };
-        let (w, h) = (frame.width(), frame.height());
-        slot.pixels.resize(w * h, 0);
-        for (y, row) in slot.pixels.chunks_exact_mut(w.max(1)).enumerate() {
-            row.copy_from_slice(&frame.row(y)[..w]);
-        }
-        slot.width = w;
-        slot.height = h;
-        slot.outcome = Some(*outcome);
-        slot.command = command;
-        if !slot.masks.as_ref().is_some_and(|m| Arc::ptr_eq(m, masks)) {
-            slot.masks = Some(masks.clone());
-        }
-        slot.seq += 1;
-        drop(slot);
-        self.fresh.notify_one();
     }
 
     /// A viewer's side: the first JPEG newer than `after`, waiting at most
