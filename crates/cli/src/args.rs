@@ -1,7 +1,7 @@
 //! Command-line arguments (clap derive).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use std::net::{SocketAddr, ToSocketAddrs};
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 /// Real-time object tracker for small robots: find a dark object and steer to it.
@@ -103,18 +103,23 @@ pub struct LoopArgs {
     pub tune: TuneArgs,
 }
 
-/// `--serve`: a port alone is on 127.0.0.1; another address only when given.
+/// `--serve`: a port alone is on 127.0.0.1; another address only when given,
+/// as an IP address (`localhost` is 127.0.0.1). Names are not looked up:
+/// that would link glibc's resolver into the static robot binary (+131 KB on
+/// armv7) for a flag that wants an interface's address.
 fn serve_address(s: &str) -> Result<SocketAddr, String> {
     if let Ok(port) = s.parse::<u16>() {
         return Ok(SocketAddr::from(([127, 0, 0, 1], port)));
     }
-    let bad = || {
+    let local = s
+        .strip_prefix("localhost:")
+        .map(|port| format!("127.0.0.1:{port}"));
+    local.as_deref().unwrap_or(s).parse().map_err(|_| {
         format!(
-            "{s:?} is not PORT or ADDRESS:PORT (e.g. 8080, or 0.0.0.0:8080 for every interface)"
+            "{s:?} is not PORT or ADDRESS:PORT with an IP address \
+             (e.g. 8080, or 0.0.0.0:8080 for every interface)"
         )
-    };
-    let mut found = s.to_socket_addrs().map_err(|_| bad())?;
-    found.next().ok_or_else(bad)
+    })
 }
 
 /// `homing run`.
