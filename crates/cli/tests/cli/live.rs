@@ -236,12 +236,19 @@ fn the_live_view_serves_the_page_the_stream_stills_and_figures() {
     assert_eq!(served.request(b"POST / HTTP/1.1\r\n\r\n").0, 405);
     assert_eq!(served.request(b"hello\r\n\r\n").0, 400);
 
-    // The slow loris is cut off once its time for a request is up.
+    // The slow loris is cut off once its time for a request is up: the
+    // server closes it (end of stream, not this side's 30 s read timeout),
+    // and not before its 5 s. (Under an emulator the steps above can take
+    // longer than that, so there is no upper bound on the elapsed time.)
     let mut rest = Vec::new();
-    let _ = loris.read_to_end(&mut rest);
+    let closed = loris.read_to_end(&mut rest);
     let after = opened.elapsed();
     assert!(
-        after >= Duration::from_secs(4) && after < Duration::from_secs(9),
+        closed.is_ok(),
+        "the half request was not closed: {closed:?} after {after:?}"
+    );
+    assert!(
+        after >= Duration::from_secs(4),
         "the half request was dropped after {after:?}"
     );
     // And through all of it the loop ran on.
