@@ -2,7 +2,8 @@
 //!
 //! A [`Frame<T>`] is `height` rows of `width` bytes, row `y` starting at byte
 //! `y * stride` of `T`, which may be borrowed (`&[u8]`, `&mut [u8]`) or owned
-//! (a `Vec<u8>` on the robot, a static array on a microcontroller), in the
+//! by the caller (a heap buffer on the robot, a static array on a
+//! microcontroller; core itself never allocates), in the
 //! manner of smoltcp's `Packet<T: AsRef<[u8]>>`. The constructors check the
 //! storage once; after that no method panics, and row accessors clamp
 //! out-of-range rows to the nearest edge row (the replicate border every
