@@ -47,7 +47,10 @@ impl GpioMotors {
                 .get_line(offset)
                 .and_then(|line| line.info())
                 .map_err(|e| request_error(e, &path, offset))?;
-            if info.is_used() {
+            // Not `is_used()`: gpio-cdev 0.6 counts any flag as use, so a line
+            // left an output by its last user (homing's own last run
+            // included) would read busy; the kernel's "used" is the KERNEL flag.
+            if info.is_kernel() {
                 return Err(DriveError::LineBusy {
                     offset,
                     chip: path,
