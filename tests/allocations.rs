@@ -222,12 +222,13 @@ impl Driver for Steady {
             bytesused: self.used,
             sequence: self.sequence,
             timestamp: Duration::from_millis(self.sequence as u64 * 33),
+            monotonic: true,
             error: false,
         }))
     }
 
-    fn stream_on(&mut self) -> io::Result<()> {
-        Ok(())
+    fn stream_on(&mut self) -> io::Result<Duration> {
+        Ok(Duration::ZERO)
     }
 
     fn stream_off(&mut self) -> io::Result<()> {

@@ -3,7 +3,6 @@
 
 use std::fs;
 use std::os::fd::AsRawFd;
-use std::process::Command;
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -58,27 +57,31 @@ pub fn all(s: &Setup) -> Vec<Result<(), ()>> {
     if let Some(loopback) = &s.loopback {
         match Feeder::start(loopback, FPS, Scene::Centre) {
             Ok(feeder) => {
-                let config = write_config(s, loopback, "MJPG");
+                let config = write_config(s, loopback, "MJPG", 500);
                 check("MJPEG centroids", centroids(s, &config, &feeder));
+                check("MJPEG after a timeout", after_timeout(s, &config, &feeder));
                 check("closed loop", closed_loop(s, &config, &feeder, &sampler));
                 check("faults", faults(s, &config, &feeder, &sampler));
             }
             Err(e) => check("MJPEG feeder", Err(e.to_string())),
         }
     }
-    let config = write_config(s, &s.camera, "YUYV");
-    check("camera removed and back", removed(s, &config, &sampler));
+    // vivid's colour bars end in a black bar, which the robot turns towards;
+    // it must not arrive there before the camera is unplugged.
+    let config = write_config(s, &s.camera, "YUYV", 1000);
+    check("camera unplugged and back", removed(s, &config, &sampler));
     results
 }
 
-/// The robot config for the tests: `camera` in `format`, the gpio-sim chip.
-fn write_config(s: &Setup, camera: &str, format: &str) -> String {
-    let path = format!("/tmp/robot-{format}.toml");
+/// The robot config for the tests: `camera` in `format`, the gpio-sim chip,
+/// arrived when the object is `arrive` ‰ of the frame width.
+fn write_config(s: &Setup, camera: &str, format: &str, arrive: u16) -> String {
+    let path = format!("/tmp/robot-{format}-{arrive}.toml");
     let text = format!(
         "[camera]\ndevice = \"{camera}\"\nwidth = {WIDTH}\nheight = {HEIGHT}\nfps = {FPS}\n\
          formats = [\"{format}\"]\ntimeout_ms = 1000\n\
          [target]\nangles = [0]\n\
-         [track]\nsearch = \"stop\"\n\
+         [track]\nsearch = \"stop\"\n[steer]\narrive_width = {arrive}\n\
          [motors]\nbackend = \"gpio\"\nchip = \"{}\"\ndeadman_ms = {DEADMAN_MS}\n\
          left = {{ forward = 0, back = 1 }}\nright = {{ forward = 2, back = 3 }}\n",
         s.chip
@@ -90,7 +93,10 @@ fn write_config(s: &Setup, camera: &str, format: &str) -> String {
 fn ok_exit(e: &homing::Ended, want: i32) -> Result<(), String> {
     match e.code() {
         Ok(c) if c == want => Ok(()),
-        Ok(c) => Err(format!("exit {c}, want {want}; stderr: {}", oneline(&e.stderr))),
+        Ok(c) => Err(format!(
+            "exit {c}, want {want}; stderr: {}",
+            oneline(&e.stderr)
+        )),
         Err(why) => Err(format!("{why}; stderr: {}", oneline(&e.stderr))),
     }
 }
@@ -115,7 +121,10 @@ fn devices(s: &Setup) -> Check {
     Ok(format!(
         "{}, {} formats",
         block.lines().next().unwrap_or(""),
-        block.lines().filter(|l| l.starts_with("  ") && !l.starts_with("    ")).count()
+        block
+            .lines()
+            .filter(|l| l.starts_with("  ") && !l.starts_with("    "))
+            .count()
     ))
 }
 
@@ -124,19 +133,26 @@ fn grab(s: &Setup, format: &str) -> Check {
         "grab", &s.camera, "--format", format, "--width", "640", "--height", "480", "--frames",
         "5", "--json",
     ];
-    let e = homing::run(&s.homing, ROBOT, &format!("grab-{format}"), &args, secs(60))
-        .map_err(str)?;
+    let e =
+        homing::run(&s.homing, ROBOT, &format!("grab-{format}"), &args, secs(60)).map_err(str)?;
     ok_exit(&e, 0)?;
     let frames: Vec<&str> = e.stdout.lines().filter(|l| l.starts_with('{')).collect();
     if frames.len() != 5 {
-        return Err(format!("{} frames, want 5; stdout: {}", frames.len(), e.stdout));
+        return Err(format!(
+            "{} frames, want 5; stdout: {}",
+            frames.len(),
+            e.stdout
+        ));
     }
     for f in &frames {
         if field(f, "width") != Some(640.0) || field(f, "height") != Some(480.0) {
             return Err(format!("a frame not 640x480: {f}"));
         }
     }
-    Ok(format!("5 frames of 640x480 ({})", e.stderr.lines().next().unwrap_or("").trim()))
+    Ok(format!(
+        "5 frames of 640x480 ({})",
+        e.stderr.lines().next().unwrap_or("").trim()
+    ))
 }
 
 fn outsider_camera(s: &Setup) -> Check {
@@ -147,7 +163,7 @@ fn outsider_camera(s: &Setup) -> Check {
 }
 
 fn outsider_gpio(s: &Setup) -> Check {
-    let config = write_config(s, &s.camera, "YUYV");
+    let config = write_config(s, &s.camera, "YUYV", 500);
     let args = ["motors", "test", "--config", &config];
     let e = homing::run(&s.homing, OUTSIDER, "outsider-gpio", &args, secs(30)).map_err(str)?;
     ok_exit(&e, 1)?;
@@ -156,24 +172,42 @@ fn outsider_gpio(s: &Setup) -> Check {
 
 /// stderr has one error line (`homing: ...`, the last), holding every one of `words`.
 fn one_line_with(e: &homing::Ended, words: &[&str]) -> Check {
-    let lines: Vec<&str> = e.errors().into_iter().filter(|l| l.starts_with("homing: ")).collect();
+    let lines: Vec<&str> = e
+        .errors()
+        .into_iter()
+        .filter(|l| l.starts_with("homing: "))
+        .collect();
     let last = e.stderr.lines().last().unwrap_or("");
     match lines.as_slice() {
-        [line] if *line == last && words.iter().all(|w| line.contains(w)) => Ok(format!("exit 1: {line}")),
-        _ => Err(format!("want one error line with {words:?}; stderr: {:?}", e.stderr)),
+        [line] if *line == last && words.iter().all(|w| line.contains(w)) => {
+            Ok(format!("exit 1: {line}"))
+        }
+        _ => Err(format!(
+            "want one error line with {words:?}; stderr: {:?}",
+            e.stderr
+        )),
     }
 }
 
 fn busy_line(s: &Setup, sampler: &Sampler) -> Check {
     let holder = gpio::hold(&s.chip, 2, "device-test-holder")?;
-    let config = write_config(s, &s.camera, "YUYV");
+    let config = write_config(s, &s.camera, "YUYV", 500);
     let before = sampler.changes().len();
-    let e = homing::run(&s.homing, ROBOT, "busy", &["run", "--config", &config], secs(30))
-        .map_err(str)?;
+    let e = homing::run(
+        &s.homing,
+        ROBOT,
+        "busy",
+        &["run", "--config", &config],
+        secs(30),
+    )
+    .map_err(str)?;
     drop(holder);
     ok_exit(&e, 1)?;
     let detail = one_line_with(&e, &["busy", "device-test-holder"])?;
-    let driven: Vec<_> = sampler.changes()[before..].iter().map(|c| c.command).collect();
+    let driven: Vec<_> = sampler.changes()[before..]
+        .iter()
+        .map(|c| c.command)
+        .collect();
     if !driven.is_empty() {
         return Err(format!("the lines changed: {driven:?}"));
     }
@@ -186,7 +220,17 @@ fn centroids(s: &Setup, config: &str, feeder: &Feeder) -> Check {
         feeder.show(scene);
         thread::sleep(Duration::from_millis(300));
         let args = [
-            "run", "--config", config, "--dry-run", "--telemetry", "-", "--frames", "10", "--quiet",
+            "run",
+            "--config",
+            config,
+            "--dry-run",
+            "--telemetry",
+            "-",
+            "--frames",
+            "10",
+            "--quiet",
+            "--window",
+            "48x48",
         ];
         let e = homing::run(&s.homing, ROBOT, "centroids", &args, secs(60)).map_err(str)?;
         ok_exit(&e, 0)?;
@@ -211,17 +255,61 @@ fn centroids(s: &Setup, config: &str, feeder: &Feeder) -> Check {
             }
             worst = worst.max(off);
         }
-        detail.push(format!("{scene:?} ({want_x}, {want_y}) within {worst:.2} px"));
+        detail.push(format!(
+            "{scene:?} ({want_x}, {want_y}) within {worst:.2} px"
+        ));
     }
     Ok(format!("10 frames each: {}", detail.join(", ")))
+}
+
+/// `homing run` on the loopback camera while the feeder pauses for longer
+/// than the capture timeout: after the stream restarts, frames must come at
+/// the feeder's rate again, none dropped.
+fn after_timeout(s: &Setup, config: &str, feeder: &Feeder) -> Check {
+    feeder.show(Scene::Centre);
+    feeder.resume();
+    let args = [
+        "run",
+        "--config",
+        config,
+        "--dry-run",
+        "--telemetry",
+        "-",
+        "--frames",
+        "60",
+        "--quiet",
+    ];
+    let robot = Homing::start(&s.homing, ROBOT, "after-timeout", &args).map_err(str)?;
+    thread::sleep(secs(2));
+    feeder.pause();
+    thread::sleep(Duration::from_millis(1500));
+    feeder.resume();
+    let e = robot.wait(secs(60)).map_err(str)?;
+    ok_exit(&e, 0)?;
+    let t: Vec<f64> = e.stdout.lines().filter_map(|l| field(l, "t_ms")).collect();
+    let dropped: f64 = e.stdout.lines().filter_map(|l| field(l, "dropped")).sum();
+    let gaps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let long = gaps.iter().filter(|&&g| g > 1000.0).count();
+    let after = gaps.iter().rev().take(20).fold(0f64, |a, &g| a.max(g));
+    if t.len() != 60 || long != 1 || after > 200.0 || dropped > 0.0 {
+        return Err(format!(
+            "{} records, {long} gaps over 1 s, worst of the last 20 gaps {after:.0} ms, \
+             {dropped} dropped; frame times {t:?}; stderr: {}",
+            t.len(),
+            oneline(&e.stderr)
+        ));
+    }
+    Ok(format!(
+        "one timeout, then 60 frames, the last 20 at most {after:.0} ms apart, {dropped} dropped"
+    ))
 }
 
 fn closed_loop(s: &Setup, config: &str, feeder: &Feeder, sampler: &Sampler) -> Check {
     feeder.show(Scene::Left);
     thread::sleep(Duration::from_millis(300));
     let start = Instant::now();
-    let robot = Homing::start(&s.homing, ROBOT, "loop", &["run", "--config", config])
-        .map_err(str)?;
+    let robot =
+        Homing::start(&s.homing, ROBOT, "loop", &["run", "--config", config]).map_err(str)?;
     let mut at = start;
     for (scene, want) in [
         (Scene::Left, "turn-left"),
@@ -230,9 +318,13 @@ fn closed_loop(s: &Setup, config: &str, feeder: &Feeder, sampler: &Sampler) -> C
         (Scene::Near, "stop"),
     ] {
         feeder.show(scene);
-        at = sampler
-            .wait_for(want, at, secs(20))
-            .ok_or_else(|| format!("showing {scene:?}: lines never read {want}; now {}; stderr: {}", sampler.now(), oneline(&robot.stderr())))?;
+        at = sampler.wait_for(want, at, secs(20)).ok_or_else(|| {
+            format!(
+                "showing {scene:?}: lines never read {want}; now {}; stderr: {}",
+                sampler.now(),
+                oneline(&robot.stderr())
+            )
+        })?;
     }
     let e = robot.wait(secs(20)).map_err(str)?;
     ok_exit(&e, 0)?;
@@ -254,8 +346,8 @@ fn closed_loop(s: &Setup, config: &str, feeder: &Feeder, sampler: &Sampler) -> C
 
 fn faults(s: &Setup, config: &str, feeder: &Feeder, sampler: &Sampler) -> Check {
     feeder.show(Scene::Centre);
-    let robot = Homing::start(&s.homing, ROBOT, "faults", &["run", "--config", config])
-        .map_err(str)?;
+    let robot =
+        Homing::start(&s.homing, ROBOT, "faults", &["run", "--config", config]).map_err(str)?;
     let result = fault_steps(feeder, sampler, &robot);
     if result.is_err() {
         robot.signal(libc::SIGKILL);
@@ -263,17 +355,31 @@ fn faults(s: &Setup, config: &str, feeder: &Feeder, sampler: &Sampler) -> Check 
     let e = robot.wait(secs(20)).map_err(str)?;
     let mut detail = result?;
     ok_exit(&e, 0)?;
-    detail.push(format!("exit 0 ({})", e.stderr.lines().last().unwrap_or("").trim()));
+    detail.push(format!(
+        "exit 0 ({})",
+        e.stderr.lines().last().unwrap_or("").trim()
+    ));
     Ok(detail.join("; "))
 }
 
 fn fault_steps(feeder: &Feeder, sampler: &Sampler, robot: &Homing) -> Result<Vec<String>, String> {
+    // Waits until the robot drives forward, then lets it drive for a while.
     let forward = |why: &str| {
         sampler
             .wait_for("forward", Instant::now(), secs(20))
-            .ok_or_else(|| format!("{why}: never forward; stderr: {}", oneline(&robot.stderr())))
+            .ok_or_else(|| format!("{why}: never forward; stderr: {}", oneline(&robot.stderr())))?;
+        thread::sleep(Duration::from_millis(500));
+        Ok::<_, String>(())
     };
+    // From a moment the robot drove forward: how long until the lines read stop.
     let stop = |since: Instant, why: &str| {
+        let then = sampler.at(since);
+        if then != "forward" {
+            return Err(format!(
+                "{why}: the lines read {then}, not forward, at the last frame; stderr: {}",
+                oneline(&robot.stderr())
+            ));
+        }
         sampler
             .wait_for("stop", since, secs(10))
             .map(|t| t.duration_since(since).as_millis() as u64)
@@ -294,23 +400,37 @@ fn fault_steps(feeder: &Feeder, sampler: &Sampler, robot: &Homing) -> Result<Vec
         let last = feeder.pause();
         worst = worst.max(stop(last, "camera silent")?);
         if round == 0 && !robot.wait_stderr("motors stopped until frames return", secs(10)) {
-            return Err(format!("no timeout message; stderr: {}", oneline(&robot.stderr())));
+            return Err(format!(
+                "no timeout message; stderr: {}",
+                oneline(&robot.stderr())
+            ));
         }
         thread::sleep(Duration::from_millis(1200));
     }
     if worst > DEADMAN_MS + 150 {
-        return Err(format!("silent camera: stop {worst} ms after the last frame (deadman {DEADMAN_MS} ms)"));
+        return Err(format!(
+            "silent camera: stop {worst} ms after the last frame (deadman {DEADMAN_MS} ms)"
+        ));
     }
     detail.push(format!("camera silent: stop at worst {worst} ms after the last frame (deadman {DEADMAN_MS} ms, 3 rounds)"));
     feeder.resume();
     forward("resumed")?;
     let last = feeder.close();
-    detail.push(format!("loopback closed: stop after {} ms", stop(last, "closed")?));
+    let closed = stop(last, "closed")?;
+    if closed > DEADMAN_MS + 150 {
+        return Err(format!(
+            "loopback closed: stop {closed} ms after the last frame (deadman {DEADMAN_MS} ms)"
+        ));
+    }
+    detail.push(format!("loopback closed: stop after {closed} ms"));
     thread::sleep(Duration::from_millis(1500));
     feeder.resume();
     forward("loopback reopened")?;
     if !robot.stderr().contains("frames again") {
-        return Err(format!("no 'frames again'; stderr: {}", oneline(&robot.stderr())));
+        return Err(format!(
+            "no 'frames again'; stderr: {}",
+            oneline(&robot.stderr())
+        ));
     }
     detail.push("reopened: frames again, forward".into());
     let t = Instant::now();
@@ -319,16 +439,26 @@ fn fault_steps(feeder: &Feeder, sampler: &Sampler, robot: &Homing) -> Result<Vec
     Ok(detail)
 }
 
-/// vivid's camera is unplugged (its Disconnect button: the node goes away and
-/// opened files get ENODEV), the module removed and loaded again.
+/// vivid's camera is unplugged (its Disconnect button: open files get
+/// ENODEV, like a USB camera pulled out) and comes back.
 fn removed(s: &Setup, config: &str, sampler: &Sampler) -> Check {
-    let robot = Homing::start(&s.homing, ROBOT, "removed", &["run", "--config", config])
-        .map_err(str)?;
+    let robot =
+        Homing::start(&s.homing, ROBOT, "removed", &["run", "--config", config]).map_err(str)?;
     let result = (|| {
         if !robot.wait_stderr("homing: frame ", secs(30)) {
-            return Err(format!("no frames from {}; stderr: {}", s.camera, oneline(&robot.stderr())));
+            return Err(format!(
+                "no frames from {}; stderr: {}",
+                s.camera,
+                oneline(&robot.stderr())
+            ));
         }
         let moving = sampler.now();
+        if moving == "stop" {
+            return Err(format!(
+                "the robot does not move on vivid's picture; stderr: {}",
+                oneline(&robot.stderr())
+            ));
+        }
         let before = robot.stderr().len();
         let t = Instant::now();
         disconnect(&s.camera)?;
@@ -339,26 +469,33 @@ fn removed(s: &Setup, config: &str, sampler: &Sampler) -> Check {
         let end = Instant::now() + secs(10);
         while !robot.stderr()[before..].contains("until frames return") {
             if Instant::now() > end {
-                return Err(format!("no unplug message; stderr: {}", oneline(&robot.stderr())));
+                return Err(format!(
+                    "no unplug message; stderr: {}",
+                    oneline(&robot.stderr())
+                ));
             }
             thread::sleep(Duration::from_millis(10));
         }
-        thread::sleep(Duration::from_millis(500));
-        let unload = Command::new("modprobe").args(["-r", "vivid"]).status().map_err(str)?;
-        let load = Command::new("modprobe").arg("vivid").status().map_err(str)?;
-        if !unload.success() || !load.success() {
-            return Err(format!("modprobe -r vivid: {unload}, modprobe vivid: {load}"));
-        }
+        // vivid connects again once every file of the node is closed: homing
+        // closed its own on ENODEV, and opens it again after its backoff.
         if !robot.wait_stderr("frames again", secs(30)) {
-            return Err(format!("no frames after the module came back; stderr: {}", oneline(&robot.stderr())));
+            return Err(format!(
+                "no frames after vivid connected again; stderr: {}",
+                oneline(&robot.stderr())
+            ));
         }
+        let again = sampler
+            .wait_for(moving, Instant::now(), secs(10))
+            .ok_or_else(|| format!("back: the lines read {}, not {moving}", sampler.now()))?;
         let message = robot.stderr()[before..]
             .lines()
             .find(|l| l.contains("until frames return"))
             .unwrap_or("")
             .to_owned();
         Ok(format!(
-            "lines read {moving}; unplugged: stop after {stopped} ms, \"{message}\"; frames again after modprobe"
+            "lines read {moving}; unplugged: stop after {stopped} ms, \"{message}\"; \
+             back: {moving} again {} ms after the unplug",
+            again.duration_since(t).as_millis()
         ))
     })();
     robot.signal(libc::SIGTERM);
@@ -390,7 +527,10 @@ fn disconnect(camera: &str) -> Result<(), String> {
         )
     };
     if r < 0 {
-        return Err(format!("{camera}: VIDIOC_S_CTRL Disconnect: {}", std::io::Error::last_os_error()));
+        return Err(format!(
+            "{camera}: VIDIOC_S_CTRL Disconnect: {}",
+            std::io::Error::last_os_error()
+        ));
     }
     Ok(())
 }

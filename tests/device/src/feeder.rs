@@ -144,8 +144,16 @@ fn feed(s: &Shared, mut device: Option<File>) {
                 let frames = &s.frames[s.scene.load(Ordering::SeqCst) as usize];
                 let frame = &frames[(n as usize).min(frames.len() - 1)];
                 if let Some(d) = device.as_mut() {
+                    // One write() is one frame: a short one is an error, not to be continued.
                     match d.write(frame) {
-                        Ok(_) => *s.last_write.lock().unwrap() = Some(Instant::now()),
+                        Ok(n) if n == frame.len() => {
+                            *s.last_write.lock().unwrap() = Some(Instant::now())
+                        }
+                        Ok(n) => eprintln!(
+                            "device-check: feeder: {} took {n} of {} bytes",
+                            s.path,
+                            frame.len()
+                        ),
                         Err(e) => eprintln!("device-check: feeder: writing {}: {e}", s.path),
                     }
                 }
@@ -179,8 +187,8 @@ fn open(path: &str) -> io::Result<File> {
     format.fmt.pix.field = 1; // V4L2_FIELD_NONE
     format.fmt.pix.sizeimage = (WIDTH * HEIGHT * 2) as u32;
     format.fmt.pix.colorspace = 7; // V4L2_COLORSPACE_JPEG
-    // SAFETY: VIDIOC_S_FMT reads and writes a v4l2_format, which `format` is,
-    // and the descriptor is open for as long as the call.
+                                   // SAFETY: VIDIOC_S_FMT reads and writes a v4l2_format, which `format` is,
+                                   // and the descriptor is open for as long as the call.
     let r = unsafe {
         libc::ioctl(
             file.as_raw_fd(),

@@ -88,6 +88,16 @@ impl Sampler {
         self.changes().last().map_or("stop", |c| c.command)
     }
 
+    /// What the lines meant at `t`.
+    pub fn at(&self, t: Instant) -> &'static str {
+        let changes = self.changes();
+        changes
+            .iter()
+            .rev()
+            .find(|c| c.at <= t)
+            .map_or("stop", |c| c.command)
+    }
+
     /// Waits until the lines mean `command` (after `since`); when they did.
     pub fn wait_for(&self, command: &str, since: Instant, timeout: Duration) -> Option<Instant> {
         let end = Instant::now() + timeout;

@@ -153,6 +153,12 @@ impl Homing {
 }
 
 /// Runs `homing ARGS` as `user` to its end (at most `timeout`).
-pub fn run(binary: &str, user: User, name: &str, args: &[&str], timeout: Duration) -> io::Result<Ended> {
+pub fn run(
+    binary: &str,
+    user: User,
+    name: &str,
+    args: &[&str],
+    timeout: Duration,
+) -> io::Result<Ended> {
     Homing::start(binary, user, name, args)?.wait(timeout)
 }

@@ -26,8 +26,12 @@ pub struct Filled {
     pub bytesused: usize,
     /// The driver's frame counter.
     pub sequence: u32,
-    /// Capture time (the driver's monotonic clock).
+    /// Capture time (the driver's clock).
     pub timestamp: Duration,
+    /// The timestamp may be on CLOCK_MONOTONIC, the clock [`Driver::stream_on`]
+    /// reads: flagged so, or not flagged at all but set (v4l2loopback 0.12
+    /// stamps with that clock and says nothing).
+    pub monotonic: bool,
     /// The driver flagged the frame as damaged.
     pub error: bool,
 }
@@ -73,8 +77,9 @@ pub trait Driver {
     fn queue(&mut self, index: u32) -> io::Result<()>;
     /// Takes a filled buffer without waiting (VIDIOC_DQBUF); `None` when there is none.
     fn dequeue(&mut self) -> io::Result<Option<Filled>>;
-    /// Starts streaming (VIDIOC_STREAMON).
-    fn stream_on(&mut self) -> io::Result<()>;
+    /// Starts streaming (VIDIOC_STREAMON); CLOCK_MONOTONIC just before it, so
+    /// that a buffer filled before the stream started can be told apart.
+    fn stream_on(&mut self) -> io::Result<Duration>;
     /// Stops streaming (VIDIOC_STREAMOFF): every buffer comes back from the driver.
     fn stream_off(&mut self) -> io::Result<()>;
     /// Waits up to `timeout` for a filled buffer (poll); `Ok(false)` on timeout.

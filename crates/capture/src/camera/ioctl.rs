@@ -15,6 +15,9 @@ use super::driver::{Filled, Placement};
 const CAPTURE: u32 = 1; // V4L2_BUF_TYPE_VIDEO_CAPTURE
 const MMAP: u32 = 1; // V4L2_MEMORY_MMAP
 const FLAG_ERROR: u32 = 0x40; // V4L2_BUF_FLAG_ERROR
+const FLAG_TIMESTAMP_MASK: u32 = 0xe000; // V4L2_BUF_FLAG_TIMESTAMP_MASK
+const FLAG_TIMESTAMP_UNKNOWN: u32 = 0x0000; // V4L2_BUF_FLAG_TIMESTAMP_UNKNOWN
+const FLAG_TIMESTAMP_MONOTONIC: u32 = 0x2000; // V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC
 
 /// An ioctl request and the one argument type its kernel handler reads and writes.
 ///
@@ -142,8 +145,31 @@ pub(super) fn dequeue(device: &v4l::Device) -> io::Result<Option<Filled>> {
             t.tv_sec.max(0) as u64,
             (t.tv_usec.clamp(0, 999_999) as u32) * 1000,
         ),
+        monotonic: match desc.flags & FLAG_TIMESTAMP_MASK {
+            FLAG_TIMESTAMP_MONOTONIC => true,
+            FLAG_TIMESTAMP_UNKNOWN => t.tv_sec != 0 || t.tv_usec != 0,
+            _ => false,
+        },
         error: desc.flags & FLAG_ERROR != 0,
     }))
+}
+
+/// CLOCK_MONOTONIC now: the clock of V4L2 timestamps flagged monotonic.
+pub(super) fn monotonic_now() -> io::Result<Duration> {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    #[allow(unsafe_code, reason = "the kernel's clock: clock_gettime")]
+    // SAFETY: clock_gettime writes one timespec, which `t` is, and keeps no pointer.
+    let r = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut t) };
+    if r < 0 {
+        return Err(io::Error::last_os_error());
+    }
+    Ok(Duration::new(
+        t.tv_sec.max(0) as u64,
+        t.tv_nsec.clamp(0, 999_999_999) as u32,
+    ))
 }
 
 /// VIDIOC_STREAMON on the capture queue.

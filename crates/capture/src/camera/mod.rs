@@ -17,7 +17,9 @@
 //!   driver itself dropped count too).
 //! - **Bounded waits**: no call blocks longer than the timeout (default 1 s).
 //!   On a timeout the stream is stopped and started again (every buffer back
-//!   to the driver) and [`CaptureError::Timeout`] is returned.
+//!   to the driver) and [`CaptureError::Timeout`] is returned. A buffer
+//!   stamped before the stream (re)started is given back unread: it holds an
+//!   old picture, which a robot must not steer by.
 //! - **Unplugging** (ENODEV) or any other failed driver call while streaming:
 //!   the device is closed and [`CaptureError::Disconnected`] (or
 //!   [`CaptureError::Driver`]) returned; later calls reopen it, waiting

@@ -28,6 +28,10 @@ pub struct Stream<D: Driver> {
     queued: u32,
     /// A buffer a guard failed to give back, kept to report at the next call.
     lost: Option<io::Error>,
+    /// CLOCK_MONOTONIC when the stream started.
+    started: Duration,
+    /// No buffer dequeued since the stream started.
+    first: bool,
 }
 
 impl<D: Driver> Stream<D> {
@@ -41,6 +45,8 @@ impl<D: Driver> Stream<D> {
             streaming: false,
             queued: 0,
             lost: None,
+            started: Duration::ZERO,
+            first: false,
         }
     }
 
@@ -90,9 +96,11 @@ impl<D: Driver> Stream<D> {
                 .map_err(|e| self.error(Call::Queue, e))?;
             self.queued |= 1 << index;
         }
-        self.driver
+        self.started = self
+            .driver
             .stream_on()
             .map_err(|e| self.error(Call::StreamOn, e))?;
+        self.first = true;
         self.streaming = true;
         Ok(format)
     }
@@ -171,13 +179,29 @@ impl<D: Driver> Stream<D> {
         Ok(())
     }
 
-    /// One VIDIOC_DQBUF, checked: the driver can only hand over a buffer it held.
+    /// VIDIOC_DQBUF, checked: the driver can only hand over a buffer it held.
+    /// The first buffer after the start, if stamped before it, holds an old
+    /// picture, not a new frame (v4l2loopback hands out the last frame
+    /// written before a restart): it goes straight back. Only the first, so a
+    /// driver whose clock is not CLOCK_MONOTONIC loses one frame per start.
     fn take(&mut self) -> Result<Option<Filled>, CaptureError> {
-        match self.driver.dequeue() {
-            Ok(Some(filled)) if self.held(filled.index) => {
-                self.queued &= !(1 << filled.index);
-                Ok(Some(filled))
+        loop {
+            let filled = match self.driver.dequeue() {
+                Ok(Some(filled)) if self.held(filled.index) => filled,
+                other => return self.unheld(other),
+            };
+            self.queued &= !(1 << filled.index);
+            let first = std::mem::take(&mut self.first);
+            if !(first && filled.monotonic && filled.timestamp < self.started) {
+                return Ok(Some(filled));
             }
+            self.give_back(filled.index);
+        }
+    }
+
+    /// What `take` makes of a DQBUF that gave no buffer the driver held.
+    fn unheld(&self, dequeued: io::Result<Option<Filled>>) -> Result<Option<Filled>, CaptureError> {
+        match dequeued {
             Ok(Some(filled)) => {
                 let bad = io::Error::new(
                     io::ErrorKind::InvalidData,

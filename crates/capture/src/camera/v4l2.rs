@@ -5,7 +5,8 @@
 //! re-queues a buffer the driver still owns (the stream then fails with
 //! EINVAL), its `Drop` panics when STREAMOFF fails, and it hands out whole
 //! buffers instead of `bytesused`. Here buffer ownership is the business of
-//! [`super::Stream`], a timeout restarts the stream, frames are cut to
+//! [`super::Stream`], a timeout restarts the stream (and a buffer filled
+//! before it started is not taken for a new frame), frames are cut to
 //! `bytesused`, and stopping ignores errors from a vanished device.
 
 use std::io;
@@ -182,8 +183,11 @@ impl Driver for V4l2 {
         ioctl::dequeue(self.device()?)
     }
 
-    fn stream_on(&mut self) -> io::Result<()> {
-        ioctl::stream_on(self.device()?)
+    fn stream_on(&mut self) -> io::Result<Duration> {
+        let device = self.device()?;
+        let now = ioctl::monotonic_now()?;
+        ioctl::stream_on(device)?;
+        Ok(now)
     }
 
     fn stream_off(&mut self) -> io::Result<()> {

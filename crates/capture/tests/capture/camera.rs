@@ -29,6 +29,9 @@ enum Step {
     Frames(Vec<(Vec<u8>, usize, u32)>),
     /// Nothing arrives.
     Silence,
+    /// The driver hands over the frame it had before the stream started (as
+    /// v4l2loopback does after a restart), stamped before the start.
+    Stale(Vec<u8>),
     /// The camera is unplugged; opening fails for the given number of attempts.
     Unplug(u32),
 }
@@ -68,6 +71,8 @@ struct Fake {
     open: bool,
     requested: bool,
     streaming: bool,
+    /// The fake's clock at the last stream start; frames are stamped after it.
+    started: Duration,
     unplugged_opens: u32,
     /// The map call (1-based, counting every attempt) that fails.
     failing_map: Option<u32>,
@@ -96,6 +101,7 @@ impl Fake {
             open: false,
             requested: false,
             streaming: false,
+            started: Duration::ZERO,
             unplugged_opens: 0,
             failing_map: None,
             map_calls: 0,
@@ -215,10 +221,11 @@ impl Driver for Fake {
         Ok(self.ready.pop_front())
     }
 
-    fn stream_on(&mut self) -> io::Result<()> {
+    fn stream_on(&mut self) -> io::Result<Duration> {
         self.counts.starts.set(self.counts.starts.get() + 1);
         self.streaming = true;
-        Ok(())
+        self.started = Duration::from_secs(self.counts.starts.get().into());
+        Ok(self.started)
     }
 
     fn stream_off(&mut self) -> io::Result<()> {
@@ -242,26 +249,40 @@ impl Driver for Fake {
                 self.unplugged_opens = failed_opens;
                 Err(Fake::errno(ENODEV))
             }
+            Some(Step::Stale(bytes)) => {
+                let before = self.started - Duration::from_millis(1);
+                self.fill(&bytes, bytes.len(), 0, before);
+                Ok(true)
+            }
             Some(Step::Frames(frames)) => {
                 for (bytes, bytesused, sequence) in frames {
-                    let index = self
-                        .driver_owns
-                        .iter()
-                        .position(|&o| o)
-                        .expect("the driver has a free buffer");
-                    self.driver_owns[index] = false;
-                    self.buffers[index][..bytes.len()].copy_from_slice(&bytes);
-                    self.ready.push_back(Filled {
-                        index,
-                        bytesused,
-                        sequence,
-                        timestamp: Duration::from_millis(sequence as u64 * 33),
-                        error: false,
-                    });
+                    let at = self.started + Duration::from_millis(sequence as u64 * 33);
+                    self.fill(&bytes, bytesused, sequence, at);
                 }
                 Ok(true)
             }
         }
+    }
+}
+
+impl Fake {
+    /// Fills the first buffer the driver holds and makes it ready to dequeue.
+    fn fill(&mut self, bytes: &[u8], bytesused: usize, sequence: u32, timestamp: Duration) {
+        let index = self
+            .driver_owns
+            .iter()
+            .position(|&o| o)
+            .expect("the driver has a free buffer");
+        self.driver_owns[index] = false;
+        self.buffers[index][..bytes.len()].copy_from_slice(bytes);
+        self.ready.push_back(Filled {
+            index,
+            bytesused,
+            sequence,
+            timestamp,
+            monotonic: true,
+            error: false,
+        });
     }
 }
 
@@ -325,7 +346,7 @@ fn the_newest_frame_wins_and_skipped_frames_are_counted() {
     assert_eq!((info.sequence, info.dropped, buf[0]), (0, 0, 1));
     let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.sequence, info.dropped, buf[0]), (1, 2, 4));
-    assert_eq!(info.timestamp, Duration::from_millis(99));
+    assert_eq!(info.timestamp, Duration::from_millis(1099));
     let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((info.sequence, info.dropped, buf[0]), (2, 3, 5));
     assert_eq!((info.width, info.height), (4, 2));
@@ -361,6 +382,27 @@ fn a_timeout_restarts_the_stream_without_requeueing_driver_buffers() {
     let info = cam.next_frame(&mut buf).unwrap().info;
     assert_eq!((buf[0], info.dropped), (9, 0));
     assert_eq!(counts.starts.get(), 3);
+    drop(cam);
+    all_released_and_no_misuse(&counts);
+}
+
+#[test]
+fn a_frame_from_before_a_restart_is_not_a_new_frame() {
+    let steps = vec![
+        Step::Frames(vec![grey(1, 0)]),
+        Step::Silence,
+        Step::Stale(vec![1; 8]),
+        Step::Frames(vec![grey(9, 5)]),
+    ];
+    let fake = Fake::new(*b"GREY", 4, 2, 4, steps);
+    let counts = fake.counts();
+    let mut cam = camera(fake);
+    let mut buf = Vec::new();
+    cam.next_frame(&mut buf).unwrap();
+    let e = cam.next_frame(&mut buf).unwrap_err();
+    assert!(matches!(e, CaptureError::Timeout { .. }), "{e}");
+    let info = cam.next_frame(&mut buf).unwrap().info;
+    assert_eq!((buf[0], info.sequence, info.dropped), (9, 1, 0));
     drop(cam);
     all_released_and_no_misuse(&counts);
 }
