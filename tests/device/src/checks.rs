@@ -289,18 +289,24 @@ fn after_timeout(s: &Setup, config: &str, feeder: &Feeder) -> Check {
     let t: Vec<f64> = e.stdout.lines().filter_map(|l| field(l, "t_ms")).collect();
     let dropped: f64 = e.stdout.lines().filter_map(|l| field(l, "dropped")).sum();
     let gaps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let long = gaps.iter().filter(|&&g| g > 1000.0).count();
+    // The pause is one gap of at least its length: a frame inside it would be
+    // an old picture handed out again.
+    let long = gaps.iter().filter(|&&g| g > 300.0).count();
+    let pause = gaps.iter().fold(0f64, |a, &g| a.max(g));
     let after = gaps.iter().rev().take(20).fold(0f64, |a, &g| a.max(g));
-    if t.len() != 60 || long != 1 || after > 200.0 || dropped > 0.0 {
+    // Under emulation a frame may be dropped now and then; the stale-frame
+    // bug counted the whole stream since the writer started (~100).
+    if t.len() != 60 || long != 1 || pause < 1400.0 || after > 200.0 || dropped > 3.0 {
         return Err(format!(
-            "{} records, {long} gaps over 1 s, worst of the last 20 gaps {after:.0} ms, \
-             {dropped} dropped; frame times {t:?}; stderr: {}",
+            "{} records, {long} gaps over 300 ms, the longest {pause:.0} ms (the pause is 1500), \
+             worst of the last 20 gaps {after:.0} ms, {dropped} dropped; frame times {t:?}; stderr: {}",
             t.len(),
             oneline(&e.stderr)
         ));
     }
     Ok(format!(
-        "one timeout, then 60 frames, the last 20 at most {after:.0} ms apart, {dropped} dropped"
+        "one gap of {pause:.0} ms for the 1500 ms pause, no frame inside it; 60 frames, \
+         the last 20 at most {after:.0} ms apart, {dropped} dropped"
     ))
 }
 

@@ -12,7 +12,7 @@
 use std::io;
 use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use v4l::video::Capture;
 use v4l::{Format, FourCC};
@@ -194,8 +194,18 @@ impl Driver for V4l2 {
         ioctl::stream_off(self.device()?)
     }
 
+    /// A signal (EINTR) is not a device failure: the wait goes on until the
+    /// timeout, and whoever handles the signal ends the run.
     fn poll(&mut self, timeout: Duration) -> io::Result<bool> {
-        let ms = timeout.as_micros().div_ceil(1000).min(i32::MAX as u128) as i32;
-        Ok(self.device()?.handle().poll(libc::POLLIN, ms)? > 0)
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let ms = left.as_micros().div_ceil(1000).min(i32::MAX as u128) as i32;
+            match self.device()?.handle().poll(libc::POLLIN, ms) {
+                Ok(n) => return Ok(n > 0),
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            }
+        }
     }
 }
