@@ -263,8 +263,8 @@ fn centroids(s: &Setup, config: &str, feeder: &Feeder) -> Check {
 }
 
 /// `homing run` on the loopback camera while the feeder pauses for longer
-/// than the capture timeout: after the stream restarts, frames must come at
-/// the feeder's rate again, none dropped.
+/// than the capture timeout: no frame inside the pause (an old picture
+/// handed out again after the restart), then frames at the feeder's rate.
 fn after_timeout(s: &Setup, config: &str, feeder: &Feeder) -> Check {
     feeder.show(Scene::Centre);
     feeder.resume();
