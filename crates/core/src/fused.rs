@@ -43,6 +43,10 @@ pub fn majority(
 ///
 /// Cost per pixel of the region: as [`majority`], plus `k` rows of column
 /// counts to start. `sums` must hold [`scratch_len`]`(region.width)` values.
+// Out of line on purpose: generic callers (the searcher, the detector) are
+// instantiated in the crates using them, which the robot profile builds for
+// size, and fat LTO would inline this into them and optimise it for size too.
+#[inline(never)]
 pub fn majority_region(
     src: &FrameRef<'_>,
     region: Rect,

@@ -41,6 +41,13 @@ pub struct Mask<S> {
 /// A mask whose spans are borrowed.
 pub type MaskRef<'s> = Mask<&'s [Span]>;
 
+impl<'s> Mask<&'s [Span]> {
+    /// The runs of set pixels, borrowed for as long as the storage is.
+    pub(crate) fn borrowed_spans(&self) -> &'s [Span] {
+        &self.spans[..self.len]
+    }
+}
+
 /// Mask pixels at or above this value are part of the object.
 pub const MASK_ON: u8 = 128;
 

@@ -30,7 +30,7 @@
 use crate::detect::MinCount;
 use crate::fused::{self, majority_region};
 use crate::scan::{describe_runs, Detection};
-use crate::{Error, FrameMut, FrameRef, Mask, Rect, Span};
+use crate::{Error, FrameMut, FrameRef, Mask, MaskRef, Rect, Span};
 
 /// The sides of the nested squares of positions the bounds are taken over:
 /// superblocks of 32×32 positions, blocks of 8×8, quads of 2×2, single positions.
@@ -342,48 +342,17 @@ where
                 dst: self.max,
             });
         }
-        let region = params.region;
-        let (rw, rh) = (region.width, region.height);
-        gray.region(region)?;
-        {
-            let mut binary = FrameMut::packed(&mut self.binary.as_mut()[..rw * rh], rw, rh)?;
-            majority_region(
-                gray,
-                region,
-                &mut binary,
-                params.median,
-                params.bright,
-                self.sums.as_mut(),
-            )?;
-        }
-        self.last = region;
-        let binary = &self.binary.as_ref()[..rw * rh];
-        let table = integrate(binary, rw, rh, self.integral.as_mut());
-        let Some(count) = best_count(&table, masks, params.min_count, rw, rh) else {
-            return Ok(None);
-        };
-        let Some(b) = earliest(&table, masks, params.min_count, rw, rh, count) else {
-            return Ok(None);
-        };
-        let mask = &masks[b.mask];
-        let bin = FrameRef::checked_before(binary, rw, rh, rw);
-        let window = Rect {
-            x: b.x,
-            y: b.y,
-            width: mask.width(),
-            height: mask.height(),
-        };
-        let mut detection = describe_runs(&bin, 1, window, b.count, mask.spans().iter().copied());
-        for r in [&mut detection.window, &mut detection.bbox] {
-            r.x += region.x;
-            r.y += region.y;
-        }
-        detection.centroid_x += region.x as f32;
-        detection.centroid_y += region.y as f32;
-        Ok(Some(Found {
-            detection,
-            mask: b.mask,
-        }))
+        gray.region(params.region)?;
+        let found = find(
+            gray,
+            params,
+            self.binary.as_mut(),
+            self.integral.as_mut(),
+            self.sums.as_mut(),
+            &masks,
+        )?;
+        self.last = params.region;
+        Ok(found)
     }
 
     /// The binary image (1 = bright) of the region searched last.
@@ -403,13 +372,83 @@ where
     }
 }
 
+/// [`Searcher::search`] after its checks, on plain slices and a mask list of
+/// any storage: compiled once, here. Out of line on purpose: the generic
+/// searcher is instantiated in the crate using it, which the robot profile
+/// builds for size, and fat LTO would inline this into it and optimise it
+/// for size too (x86-64: 41.4 instructions per pixel a searching frame of
+/// the robot loop, against 34.3 in release).
+#[inline(never)]
+fn find(
+    gray: &FrameRef<'_>,
+    params: &SearchParams,
+    binary: &mut [u8],
+    integral: &mut [u32],
+    sums: &mut [u32],
+    masks: &dyn MaskList,
+) -> Result<Option<Found>, Error> {
+    let region = params.region;
+    let (rw, rh) = (region.width, region.height);
+    {
+        let mut binary = FrameMut::packed(&mut binary[..rw * rh], rw, rh)?;
+        majority_region(
+            gray,
+            region,
+            &mut binary,
+            params.median,
+            params.bright,
+            sums,
+        )?;
+    }
+    let binary = &binary[..rw * rh];
+    let table = integrate(binary, rw, rh, integral);
+    let Some(count) = best_count(&table, masks, params.min_count, rw, rh) else {
+        return Ok(None);
+    };
+    let Some(b) = earliest(&table, masks, params.min_count, rw, rh, count) else {
+        return Ok(None);
+    };
+    let mask = masks.mask(b.mask);
+    let bin = FrameRef::checked_before(binary, rw, rh, rw);
+    let window = Rect {
+        x: b.x,
+        y: b.y,
+        width: mask.width(),
+        height: mask.height(),
+    };
+    let mut detection = describe_runs(&bin, 1, window, b.count, mask.spans().iter().copied());
+    for r in [&mut detection.window, &mut detection.bbox] {
+        r.x += region.x;
+        r.y += region.y;
+    }
+    detection.centroid_x += region.x as f32;
+    detection.centroid_y += region.y as f32;
+    Ok(Some(Found {
+        detection,
+        mask: b.mask,
+    }))
+}
+
+/// The masks a search looks at, whatever stores their spans.
+trait MaskList {
+    /// How many masks.
+    fn len(&self) -> usize;
+    /// Mask `i` (below [`MaskList::len`]).
+    fn mask(&self, i: usize) -> MaskRef<'_>;
+}
+
+impl<M: AsRef<[Span]>> MaskList for &[Mask<M>] {
+    fn len(&self) -> usize {
+        <[Mask<M>]>::len(self)
+    }
+
+    fn mask(&self, i: usize) -> MaskRef<'_> {
+        self[i].view()
+    }
+}
+
 /// The search's view of `mask` in a `rw`×`rh` region; `None` if it does not fit.
-fn candidate<M: AsRef<[Span]>>(
-    mask: &Mask<M>,
-    min: MinCount,
-    rw: usize,
-    rh: usize,
-) -> Option<Candidate<'_>> {
+fn candidate(mask: MaskRef<'_>, min: MinCount, rw: usize, rh: usize) -> Option<Candidate<'_>> {
     if mask.width() == 0
         || mask.height() == 0
         || mask.width() > rw
@@ -424,7 +463,7 @@ fn candidate<M: AsRef<[Span]>>(
     // Per strip: the latest start and earliest end of its spans (two spans
     // on one row leave nothing between them), and the rows that have any.
     let mut inner = [(0usize, usize::MAX, 0usize); STRIPS];
-    let spans = mask.spans();
+    let spans = mask.borrowed_spans();
     for (i, s) in spans.iter().enumerate() {
         let (lo, hi, seen) = &mut inner[((s.y - bbox.y) / rows).min(STRIPS - 1)];
         *lo = (*lo).max(s.x0);
@@ -461,7 +500,7 @@ fn candidate<M: AsRef<[Span]>>(
         }
     }
     Some(Candidate {
-        spans: mask.spans(),
+        spans,
         bbox,
         strips,
         inner: inside,
@@ -473,25 +512,22 @@ fn candidate<M: AsRef<[Span]>>(
 }
 
 /// The masks of `masks` that fit a `rw`×`rh` region, with their indices.
-fn candidates<'m, M: AsRef<[Span]>>(
-    masks: &'m [Mask<M>],
+fn candidates<'m>(
+    masks: &'m dyn MaskList,
     min: MinCount,
     rw: usize,
     rh: usize,
 ) -> impl Iterator<Item = (usize, Candidate<'m>)> + 'm {
-    masks
-        .iter()
-        .enumerate()
-        .filter_map(move |(m, mask)| Some((m, candidate(mask, min, rw, rh)?)))
+    (0..masks.len()).filter_map(move |m| Some((m, candidate(masks.mask(m), min, rw, rh)?)))
 }
 
 /// Phase 1: the highest count any mask reaches above its minimum. Starts at
 /// the densest position (found by descending the levels to the densest
 /// square each time), then, level by level, looks only into squares whose
 /// bound beats the best count so far (ties cannot raise it, so they are skipped).
-fn best_count<M: AsRef<[Span]>>(
+fn best_count(
     t: &Table<'_>,
-    masks: &[Mask<M>],
+    masks: &dyn MaskList,
     min: MinCount,
     rw: usize,
     rh: usize,
@@ -512,7 +548,7 @@ fn best_count<M: AsRef<[Span]>>(
     }
     let (_, m, p) = start?;
     let mut top = None;
-    if let Some(c) = candidate(&masks[m], min, rw, rh) {
+    if let Some(c) = candidate(masks.mask(m), min, rw, rh) {
         climb(t, &c, LEVELS.len(), p, &mut top);
     }
     // And every mask centred on the median bright pixel: on a lone object
@@ -547,6 +583,10 @@ fn best_count<M: AsRef<[Span]>>(
 
 /// Raises `top` to the highest count of `c` in `p` above its minimum,
 /// looking into the squares of `LEVELS[level]` whose bound beats it.
+// Out of line on purpose: the generic searcher that calls it is instantiated
+// in the crate using it, which the robot profile builds for size, and fat LTO
+// would inline this into it and optimise it for size too.
+#[inline(never)]
 fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut Option<u32>) {
     let beats = |bound: u32, top: Option<u32>| bound > c.min_count && top.is_none_or(|b| bound > b);
     let Some(&side) = LEVELS.get(level) else {
@@ -577,9 +617,9 @@ fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut
 /// time skipped where no bound reaches `count`); in each, the squares whose
 /// bound for that row reaches `count` are looked into, and the scan stops at
 /// the first hit.
-fn earliest<M: AsRef<[Span]>>(
+fn earliest(
     t: &Table<'_>,
-    masks: &[Mask<M>],
+    masks: &dyn MaskList,
     min: MinCount,
     rw: usize,
     rh: usize,
@@ -620,6 +660,10 @@ fn earliest<M: AsRef<[Span]>>(
 /// The first column before `end` of the one-row positions `p` where `c`
 /// counts exactly `count`, looking into the squares of `LEVELS[level]`
 /// (cut to the row) whose bound reaches it.
+// Out of line on purpose: the generic searcher that calls it is instantiated
+// in the crate using it, which the robot profile builds for size, and fat LTO
+// would inline this into it and optimise it for size too.
+#[inline(never)]
 fn first_in_row(
     t: &Table<'_>,
     c: &Candidate<'_>,
@@ -655,6 +699,10 @@ fn first_in_row(
 
 /// Fills `out` with the summed-area table of the `w`×`h` binary image:
 /// entry (x, y) of a table `w + 1` wide counts the pixels above and left of it.
+// Out of line on purpose: the generic searcher that calls it is instantiated
+// in the crate using it, which the robot profile builds for size, and fat LTO
+// would inline this into it and optimise it for size too.
+#[inline(never)]
 fn integrate<'a>(binary: &[u8], w: usize, h: usize, out: &'a mut [u32]) -> Table<'a> {
     let stride = w + 1;
     let out = &mut out[..stride * (h + 1)];

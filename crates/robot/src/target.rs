@@ -34,7 +34,13 @@ impl Shape {
 
     /// Reads a mask image file (any format the `image` crate reads; colour is made gray).
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        Shape::decode(image::open(path), &path.display().to_string())
+        let name = path.display().to_string();
+        // Read whole, then decoded from memory as `from_bytes` does: one
+        // instance of the `image` crate's readers in the robot binary, not
+        // a second one for files (24 KB on armv7).
+        let bytes =
+            std::fs::read(path).map_err(|e| ConfigError::new("mask", format!("{name}: {e}")))?;
+        Shape::decode(image::load_from_memory(&bytes), &name)
     }
 
     /// Decodes a mask image held in memory; `name` is for messages.

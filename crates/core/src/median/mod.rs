@@ -34,8 +34,8 @@ use crate::{Error, FrameMut, FrameRef};
 /// Whether k = 9 runs its network, which needs vector min/max to beat the
 /// histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M) the
 /// network costs 1 380 instructions per pixel against the histogram's 804
-/// (armv7, `qemu-arm` icount).
-const NETWORK_9: bool = cfg!(any(target_feature = "sse2", target_feature = "neon"));
+/// (armv7, `qemu-arm` icount). `homing_neon` is set by `build.rs`.
+const NETWORK_9: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
 /// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
 const MAX_LANES: usize = 32;
@@ -115,7 +115,7 @@ pub fn instruction_set() -> &'static str {
     }
     if cfg!(target_feature = "sse2") {
         "SSE2"
-    } else if cfg!(target_feature = "neon") {
+    } else if cfg!(homing_neon) {
         "NEON"
     } else {
         "scalar"

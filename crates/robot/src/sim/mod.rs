@@ -91,8 +91,15 @@ impl Sim {
         let map = Map::of(&self.world());
         let img = draw(&map);
         let mut png = Vec::new();
-        // Encoding into memory cannot fail for an RGB image.
-        let _ = img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png);
+        // Encoding into memory cannot fail for an RGB image. The PNG encoder
+        // alone, not `write_to`'s every format, for the robot binary's size.
+        let _ = image::ImageEncoder::write_image(
+            image::codecs::png::PngEncoder::new(&mut png),
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgb8,
+        );
         png
     }
 
