@@ -12,11 +12,28 @@ pub enum Kind {
     Checker,
     SaltPepper,
     Levels,
+    /// Light background, a few dark rectangles, 2 % dark specks: the shape of
+    /// a real scene, where most tiles of the fused vote are never voted on.
+    Sparse,
 }
 
 /// A `width`×`height` image of `kind`, reproducible from `seed`.
 pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
     let mut rng = Rng::new(seed);
+    let blobs: Vec<(usize, usize, usize, usize)> = (0..rng.below(4))
+        .map(|_| {
+            let (x, y) = (
+                rng.below(width as u64) as usize,
+                rng.below(height as u64) as usize,
+            );
+            (
+                x,
+                y,
+                x + 1 + rng.below(12) as usize,
+                y + 1 + rng.below(12) as usize,
+            )
+        })
+        .collect();
     let data = (0..width * height)
         .map(|i| {
             let (x, y) = (i % width, i / width);
@@ -37,6 +54,16 @@ pub fn make(width: usize, height: usize, kind: Kind, seed: u64) -> Gray {
                     _ => 120,
                 },
                 Kind::Levels => [0, 64, 128, 129, 255][rng.below(5) as usize],
+                Kind::Sparse => {
+                    let inside = blobs
+                        .iter()
+                        .any(|&(x0, y0, x1, y1)| (x0..x1).contains(&x) && (y0..y1).contains(&y));
+                    if inside || rng.below(50) == 0 {
+                        20
+                    } else {
+                        200
+                    }
+                }
             }
         })
         .collect();
@@ -69,6 +96,7 @@ fn sized(
         1 => Just(Kind::Checker),
         2 => Just(Kind::SaltPepper),
         2 => Just(Kind::Levels),
+        3 => Just(Kind::Sparse),
     ];
     (widths, heights, kind, any::<u64>(), 0usize..=5)
         .prop_map(|(w, h, kind, seed, pad)| (make(w, h, kind, seed), pad))

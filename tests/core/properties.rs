@@ -4,8 +4,8 @@
 use crate::common::{self, images, wide_images};
 use homing_core::{
     fused, majority, majority_region, mask, median, negate, negate_in_place, scan, threshold,
-    to_gray, Error, FrameMut, FrameRef, Mask, MinCount, Mode, PackedFrame, PixelFormat, Rect, Scan,
-    SearchParams, Searcher, Sighting, Span, Steer, Target,
+    to_gray, Config, Detector, Error, FrameMut, FrameRef, Mask, MinCount, Mode, PackedFrame,
+    PixelFormat, Rect, Scan, SearchParams, Searcher, Sighting, Span, Steer, Target,
 };
 use proptest::prelude::*;
 use reference::Gray;
@@ -89,6 +89,46 @@ proptest! {
         let got = scan(&frame, &params, &mut sums).unwrap();
         let want = reference::scan(&img, bright, &vec![true; mw * mh], mw, mh, min_count, first);
         check_detection(got, want, mw, mh)?;
+    }
+
+    #[test]
+    fn detector_equals_median_negate_threshold_scan(
+        (img, pad) in images(40),
+        (mw, mh) in (1usize..=12, 1usize..=12),
+        (mask, _) in images(8),
+        use_mask in any::<bool>(),
+        k in (0usize..=6).prop_map(|i| 2 * i + 1),
+        bright in prop_oneof![Just(160u8), any::<u8>()],
+        min_count in 0u32..40,
+        first in any::<bool>(),
+    ) {
+        let mframe = FrameRef::packed(&mask.data, mask.width, mask.height).unwrap();
+        let mut spans = vec![Span::default(); mask::spans_needed(&mframe)];
+        let (target, bits, (tw, th)) = match Mask::from_frame(&mframe, &mut spans[..]) {
+            Ok(m) if use_mask => (Target::Mask(m), mask_bits(&mask), (mask.width, mask.height)),
+            _ => (Target::Box { width: mw, height: mh }, vec![true; mw * mh], (mw, mh)),
+        };
+        prop_assume!(tw <= img.width && th <= img.height);
+        let stride = img.width + pad;
+        let src = img.strided(stride, 0x11);
+        let frame = FrameRef::new(&src, img.width, img.height, stride).unwrap();
+        let mode = if first { Mode::First } else { Mode::Best };
+        let config = Config { median: k, bright, min_count: MinCount::Pixels(min_count), mode };
+        let (w, h) = (img.width, img.height);
+        let mut detector = Detector::new(
+            vec![0xEEu8; Detector::binary_len(w, h)],
+            vec![0u32; Detector::sums_len(w)],
+            (w, h),
+            config,
+            target,
+        ).unwrap();
+        let got = detector.detect(&frame).unwrap();
+        let binary = reference::threshold(&reference::negate(&reference::median(&img, k)), bright);
+        prop_assert_eq!(detector.binary().row(0).len(), w);
+        let kept: Vec<u8> = (0..h).flat_map(|y| detector.binary().row(y).to_vec()).collect();
+        prop_assert_eq!(kept, binary.data.clone(), "k={} bright={}", k, bright);
+        let want = reference::scan(&binary, 1, &bits, tw, th, min_count, first);
+        check_detection(got, want, tw, th)?;
     }
 
     #[test]

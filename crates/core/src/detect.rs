@@ -33,10 +33,10 @@
 //! # Ok::<(), homing_core::Error>(())
 //! ```
 
-use crate::fused::{self, majority};
+use crate::fused::{self, majority_lit};
 use crate::median::check_kernel;
-use crate::scan::{self, scan, Detection, Mode, Scan, Target};
-use crate::{Error, FrameMut, FrameRef, Span};
+use crate::scan::{self, scan_lit, Detection, Mode, Scan, Target};
+use crate::{Error, FrameMut, FrameRef, Rect, Span};
 
 /// How many bright pixels make an object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -157,8 +157,10 @@ where
     /// Finds the target in `gray`; `Ok(None)` when nothing beats the minimum count.
     ///
     /// Fails only when `gray` is larger than the detector's maximum or smaller
-    /// than the target. Uses the fused front end ([`majority`]), about 10 ops
-    /// per pixel for any median size, then [`scan()`].
+    /// than the target. Uses the fused front end ([`fused::majority`]),
+    /// about 10 ops per pixel for any median size where tiles may vote bright
+    /// and 1 elsewhere, then [`crate::scan()`] over the window positions that meet a
+    /// bright pixel.
     pub fn detect(&mut self, gray: &FrameRef<'_>) -> Result<Option<Detection>, Error> {
         let (w, h) = (gray.width(), gray.height());
         if w > self.max.0 || h > self.max.1 {
@@ -170,8 +172,15 @@ where
         self.target.check_fits(w, h)?;
         let sums = self.sums.as_mut();
         let mut binary = FrameMut::packed(&mut self.binary.as_mut()[..w * h], w, h)?;
-        majority(
+        let all = Rect {
+            x: 0,
+            y: 0,
+            width: w,
+            height: h,
+        };
+        let lit = majority_lit(
             gray,
+            all,
             &mut binary,
             self.config.median,
             self.config.bright,
@@ -184,7 +193,7 @@ where
             min_count: self.min_count,
             mode: self.config.mode,
         };
-        scan(&binary.view(), &params, sums)
+        scan_lit(&binary.view(), &params, lit.boxes(), sums)
     }
 
     /// The binary image (1 = bright) of the last frame passed to [`Detector::detect`].

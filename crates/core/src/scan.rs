@@ -139,6 +139,66 @@ pub fn scan(
     params: &Scan<'_>,
     sums: &mut [u32],
 ) -> Result<Option<Detection>, Error> {
+    Ok(best(frame, params, sums)?
+        .map(|(x, y, count)| describe(frame, params.bright, &params.target, x, y, count)))
+}
+
+/// [`scan()`] of a frame whose pixels `>= params.bright` all lie in `lit`:
+/// only the window positions meeting a box of `lit` are tried (the others
+/// count 0, which never wins), with the same result.
+// Out of line on purpose: the generic detector calling it is instantiated in
+// the crates using it, which the robot profile builds for size, and fat LTO
+// would inline this into it and optimise it for size too.
+#[inline(never)]
+pub(crate) fn scan_lit(
+    frame: &FrameRef<'_>,
+    params: &Scan<'_>,
+    lit: &[Rect],
+    sums: &mut [u32],
+) -> Result<Option<Detection>, Error> {
+    let (fw, fh) = (frame.width(), frame.height());
+    params.target.check_fits(fw, fh)?;
+    let (ww, wh) = params.target.size();
+    // Corners whose window meets a box, as a range of the frame's corners.
+    let corners = |start: usize, len: usize, window: usize, size: usize| {
+        let first = (start + 1).saturating_sub(window);
+        let last = (start + len - 1).min(size - window);
+        (first, last + window - first)
+    };
+    let mut found: Option<(usize, usize, u32)> = None;
+    for b in lit {
+        let (x, width) = corners(b.x, b.width, ww, fw);
+        let (y, height) = corners(b.y, b.height, wh, fh);
+        let part = frame.region(Rect {
+            x,
+            y,
+            width,
+            height,
+        })?;
+        let Some((px, py, count)) = best(&part, params, sums)? else {
+            continue;
+        };
+        let here = (x + px, y + py, count);
+        // Each box gives its first corner in raster order (of the highest
+        // count, for `Best`); the frame's is the first of those (of the highest).
+        let earlier = |a: (usize, usize, u32), b: (usize, usize, u32)| (a.1, a.0) < (b.1, b.0);
+        found = match found {
+            Some(f) if params.mode == Mode::Best && f.2 != here.2 => {
+                Some(if here.2 > f.2 { here } else { f })
+            }
+            Some(f) if earlier(f, here) => Some(f),
+            _ => Some(here),
+        };
+    }
+    Ok(found.map(|(x, y, count)| describe(frame, params.bright, &params.target, x, y, count)))
+}
+
+/// The corner and count [`scan()`] reports, before it is described.
+fn best(
+    frame: &FrameRef<'_>,
+    params: &Scan<'_>,
+    sums: &mut [u32],
+) -> Result<Option<(usize, usize, u32)>, Error> {
     let Scan {
         bright,
         ref target,
@@ -207,7 +267,7 @@ pub fn scan(
             }
         }
     }
-    Ok(found.map(|(x, y)| describe(frame, bright, target, x, y, best)))
+    Ok(found.map(|(x, y)| (x, y, best)))
 }
 
 /// Bright pixels under `mask` placed with its top-left corner at (`x`, `y`).

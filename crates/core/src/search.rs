@@ -2,7 +2,7 @@
 //! set of angles) in a region of the frame, exactly, without trying every
 //! mask at every position.
 //!
-//! The region is turned into its binary image ([`majority_region`]) and a
+//! The region is turned into its binary image ([`crate::majority_region`]) and a
 //! summed-area table of it, so the bright pixels of any rectangle are counted
 //! with four reads. Window positions are taken in nested squares of 32, 8, 2
 //! and 1 positions a side. For a square, two cheap bounds say whether any of
@@ -28,7 +28,7 @@
 //! minimum ([`MinCount`] of its area) to be reported.
 
 use crate::detect::MinCount;
-use crate::fused::{self, majority_region};
+use crate::fused::{self, majority_lit};
 use crate::scan::{describe_runs, Detection};
 use crate::{Error, FrameMut, FrameRef, Mask, MaskRef, Rect, Span};
 
@@ -389,19 +389,19 @@ fn find(
 ) -> Result<Option<Found>, Error> {
     let region = params.region;
     let (rw, rh) = (region.width, region.height);
-    {
+    let lit = {
         let mut binary = FrameMut::packed(&mut binary[..rw * rh], rw, rh)?;
-        majority_region(
+        majority_lit(
             gray,
             region,
             &mut binary,
             params.median,
             params.bright,
             sums,
-        )?;
-    }
+        )?
+    };
     let binary = &binary[..rw * rh];
-    let table = integrate(binary, rw, rh, integral);
+    let table = integrate(binary, rw, rh, lit.boxes(), integral);
     let Some(count) = best_count(&table, masks, params.min_count, rw, rh) else {
         return Ok(None);
     };
@@ -697,18 +697,24 @@ fn first_in_row(
     None
 }
 
-/// Fills `out` with the summed-area table of the `w`×`h` binary image:
-/// entry (x, y) of a table `w + 1` wide counts the pixels above and left of it.
+/// Fills `out` with the summed-area table of the `w`×`h` binary image whose
+/// 1s all lie in the boxes `lit`: entry (x, y) of a table `w + 1` wide counts
+/// the pixels above and left of it.
 // Out of line on purpose: the generic searcher that calls it is instantiated
 // in the crate using it, which the robot profile builds for size, and fat LTO
 // would inline this into it and optimise it for size too.
 #[inline(never)]
-fn integrate<'a>(binary: &[u8], w: usize, h: usize, out: &'a mut [u32]) -> Table<'a> {
+fn integrate<'a>(binary: &[u8], w: usize, h: usize, lit: &[Rect], out: &'a mut [u32]) -> Table<'a> {
     let stride = w + 1;
     let out = &mut out[..stride * (h + 1)];
     out[..stride].fill(0);
     for y in 0..h {
         let (above, below) = out[y * stride..(y + 2) * stride].split_at_mut(stride);
+        if !lit.iter().any(|b| (b.y..b.y + b.height).contains(&y)) {
+            // A row of 0s adds nothing to the sums above it.
+            below.copy_from_slice(above);
+            continue;
+        }
         below[0] = 0;
         let mut acc = 0u32;
         for ((o, &a), &v) in below[1..]

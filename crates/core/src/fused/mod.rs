@@ -1,0 +1,308 @@
+//! The fused detection front end: median → negate → threshold in one pass.
+//!
+//! `255 - median(window) >= bright` holds exactly when the median is below
+//! `t = 256 - bright`, which holds exactly when more than half of the k×k
+//! window is below `t`. So the binary "bright" image is a majority vote over
+//! the thresholded input, computed from running column counts and a prefix sum
+//! along each row; the median itself is never formed. Tiles whose
+//! neighbourhood holds too few dark pixels for any vote to pass are written
+//! as 0 without being voted on ([`tiles`]): on a frame of background with
+//! one object, most of the frame.
+
+mod tiles;
+
+use crate::frame::same_size;
+use crate::median::{check_kernel, MAX_KERNEL};
+use crate::{Error, FrameMut, FrameRef, Rect};
+use tiles::Tiles;
+
+/// `u32` scratch [`majority`] needs for frames up to `width` pixels wide.
+pub const fn scratch_len(width: usize) -> usize {
+    dense_needed(width, MAX_KERNEL / 2) + tiles::scratch_len(width)
+}
+
+/// `u32` scratch the vote over `width` columns of radius `r` needs: the
+/// column counts (at most `width + 2r`) and their prefix sums.
+const fn dense_needed(width: usize, r: usize) -> usize {
+    2 * width + 4 * r + 1
+}
+
+/// Writes 1 where `255 - median_k(src) >= bright`, else 0, into `dst` (same size).
+///
+/// Border replicate, as [`crate::median()`]. Cost per pixel: about 1 op to
+/// count the dark pixels of each tile, and about 6 integer ops whatever `k`
+/// where a tile may vote bright. `sums` must hold [`scratch_len`]`(width)` values.
+pub fn majority(
+    src: &FrameRef<'_>,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    bright: u8,
+    sums: &mut [u32],
+) -> Result<(), Error> {
+    same_size(src, dst)?;
+    let all = Rect {
+        x: 0,
+        y: 0,
+        width: src.width(),
+        height: src.height(),
+    };
+    majority_region(src, all, dst, k, bright, sums)
+}
+
+/// [`majority`] for the pixels of `region` only, written into `dst`, which is
+/// `region`'s size: `dst` at (x, y) is the full frame's output at
+/// (`region.x + x`, `region.y + y`), windows reaching outside the region
+/// reading the frame around it (replicated only at the frame's own border).
+///
+/// Cost per pixel of the region: as [`majority`], plus `k` rows of column
+/// counts to start each run of tiles that may vote bright. `sums` must hold
+/// [`scratch_len`]`(region.width)` values.
+pub fn majority_region(
+    src: &FrameRef<'_>,
+    region: Rect,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    bright: u8,
+    sums: &mut [u32],
+) -> Result<(), Error> {
+    majority_lit(src, region, dst, k, bright, sums).map(drop)
+}
+
+/// [`majority_region`], also returning boxes (in `dst`) that hold all its 1s.
+// Out of line on purpose: generic callers (the searcher, the detector) are
+// instantiated in the crates using them, which the robot profile builds for
+// size, and fat LTO would inline this into them and optimise it for size too.
+#[inline(never)]
+pub(crate) fn majority_lit(
+    src: &FrameRef<'_>,
+    region: Rect,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    bright: u8,
+    sums: &mut [u32],
+) -> Result<Lit, Error> {
+    check_kernel(k)?;
+    let area = src.region(region)?;
+    same_size(&area, dst)?;
+    let (w, h, r) = (region.width, region.height, k / 2);
+    let needed = tiles::needed(w, r) + dense_needed(w, r);
+    if sums.len() < needed {
+        return Err(Error::ScratchTooSmall {
+            needed,
+            got: sums.len(),
+        });
+    }
+    let vote = Vote {
+        k,
+        t: 256 - bright as u32,
+        votes: (k * k).div_ceil(2) as u32,
+    };
+    let mut lit = Lit::default();
+    if k < MIN_TILED {
+        vote.run(src, region, dst, (0, 0), sums);
+        lit.add(Rect {
+            x: 0,
+            y: 0,
+            ..region
+        });
+        return Ok(lit);
+    }
+    let (mut tiles, sums) = Tiles::new(src, region, r, vote.t, vote.votes, sums);
+    let side = tiles.side;
+    for j in 0..tiles.down {
+        tiles.band(src, j);
+        let (y0, y1) = (j * side, ((j + 1) * side).min(h));
+        for y in y0..y1 {
+            dst.row_mut(y).fill(0);
+        }
+        tiles.runs(j, |start, end| {
+            let (x0, x1) = (start * side, (end * side).min(w));
+            let run = Rect {
+                x: region.x + x0,
+                y: region.y + y0,
+                width: x1 - x0,
+                height: y1 - y0,
+            };
+            vote.run(src, run, dst, (x0, y0), sums);
+            if let Some(ones) = ones(dst, x0..x1, y0..y1) {
+                lit.add(ones);
+            }
+        });
+    }
+    Ok(lit)
+}
+
+/// The smallest median the tiles are tried for: at k = 3 a tile's
+/// neighbourhood is 36 pixels for a vote of 5, which noise alone passes.
+const MIN_TILED: usize = 5;
+
+/// One majority vote: window side `k`, dark below `t`, bright from `votes` dark.
+struct Vote {
+    k: usize,
+    t: u32,
+    votes: u32,
+}
+
+impl Vote {
+    /// Votes the pixels of `run` (frame coordinates) into `dst` with its
+    /// corner at `at`; `sums` holds [`dense_needed`]`(run.width, k / 2)`.
+    fn run(
+        &self,
+        src: &FrameRef<'_>,
+        run: Rect,
+        dst: &mut FrameMut<'_>,
+        at: (usize, usize),
+        sums: &mut [u32],
+    ) {
+        let (w, fw, k) = (run.width, src.width(), self.k);
+        let r = k / 2;
+        // The padded columns run.x - r .. run.x + w + r: `lead` copies of
+        // frame column 0, the frame's columns c0..c1, `tail` copies of its last.
+        let lead = r.saturating_sub(run.x);
+        let c0 = run.x.saturating_sub(r);
+        let c1 = (run.x + w + r).min(fw);
+        let tail = (run.x + w + r).saturating_sub(fw);
+        let columns = c1 - c0;
+        let (column, rest) = sums.split_at_mut(columns);
+        let prefix = &mut rest[..w + 2 * r + 1];
+        let t = self.t;
+        let dark = |v: u8| u32::from((v as u32) < t);
+        let (ri, y0) = (r as isize, run.y as isize);
+        column.fill(0);
+        for dy in -ri..=ri {
+            for (c, &v) in column.iter_mut().zip(&src.row_clamped(y0 + dy)[c0..c1]) {
+                *c += dark(v);
+            }
+        }
+        for y in 0..run.height {
+            let yi = y0 + y as isize;
+            if y > 0 {
+                let (out, inp) = (src.row_clamped(yi - ri - 1), src.row_clamped(yi + ri));
+                for ((c, &o), &i) in column.iter_mut().zip(&out[c0..c1]).zip(&inp[c0..c1]) {
+                    *c = *c + dark(i) - dark(o);
+                }
+            }
+            // prefix[i] = sum of the padded column counts before padded index i.
+            let (left, rest) = prefix[1..].split_at_mut(lead);
+            let (middle, right) = rest.split_at_mut(columns);
+            let mut acc = 0;
+            prefix_pad(left, column[0], &mut acc);
+            for (p, &c) in middle.iter_mut().zip(column.iter()) {
+                acc += c;
+                *p = acc;
+            }
+            prefix_pad(&mut right[..tail], column[columns - 1], &mut acc);
+            prefix[0] = 0;
+            let (lower, upper) = (&prefix[..w], &prefix[k..k + w]);
+            let out = &mut dst.row_mut(at.1 + y)[at.0..at.0 + w];
+            for ((d, &hi), &lo) in out.iter_mut().zip(upper).zip(lower) {
+                *d = u8::from(hi - lo >= self.votes);
+            }
+        }
+    }
+}
+
+/// Continues a running sum over `out.len()` copies of `c`.
+fn prefix_pad(out: &mut [u32], c: u32, acc: &mut u32) {
+    for p in out {
+        *acc += c;
+        *p = *acc;
+    }
+}
+
+/// The bounding box of the 1s of `dst` in `columns` × `rows`, `None` when
+/// there are none.
+fn ones(
+    dst: &FrameMut<'_>,
+    columns: core::ops::Range<usize>,
+    rows: core::ops::Range<usize>,
+) -> Option<Rect> {
+    let mut seen: Option<(usize, usize, usize, usize)> = None;
+    for y in rows {
+        let px = &dst.row(y)[columns.clone()];
+        if let (Some(a), Some(b)) = (
+            px.iter().position(|&v| v != 0),
+            px.iter().rposition(|&v| v != 0),
+        ) {
+            let (a, b) = (columns.start + a, columns.start + b);
+            seen = Some(match seen {
+                None => (a, b, y, y),
+                Some((x0, x1, y0, _)) => (x0.min(a), x1.max(b), y0, y),
+            });
+        }
+    }
+    seen.map(|(x0, x1, y0, y1)| Rect {
+        x: x0,
+        y: y0,
+        width: x1 + 1 - x0,
+        height: y1 + 1 - y0,
+    })
+}
+
+/// Most boxes a [`Lit`] keeps apart.
+const BOXES: usize = 16;
+
+/// Up to [`BOXES`] rectangles that together hold every 1 of a binary image.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Lit {
+    boxes: [Rect; BOXES],
+    len: usize,
+}
+
+impl Lit {
+    /// The boxes.
+    pub fn boxes(&self) -> &[Rect] {
+        &self.boxes[..self.len]
+    }
+
+    /// Takes in `b`: merged into a box it meets or touches (and so on, while
+    /// merged boxes meet others), a box of its own while there is room, else
+    /// merged into the box that grows least.
+    fn add(&mut self, mut b: Rect) {
+        let mut i = 0;
+        while i < self.len {
+            if near(self.boxes[i], b) {
+                b = union(self.boxes[i], b);
+                self.len -= 1;
+                self.boxes[i] = self.boxes[self.len];
+                i = 0;
+            } else {
+                i += 1;
+            }
+        }
+        if self.len < BOXES {
+            self.boxes[self.len] = b;
+            self.len += 1;
+            return;
+        }
+        let area = |r: Rect| r.width * r.height;
+        let growth = |r: Rect| area(union(r, b)) - area(r);
+        let mut best = 0;
+        for (i, &r) in self.boxes.iter().enumerate() {
+            if growth(r) < growth(self.boxes[best]) {
+                best = i;
+            }
+        }
+        self.boxes[best] = union(self.boxes[best], b);
+    }
+}
+
+/// Whether `a` and `b` overlap or touch (share an edge or a corner).
+fn near(a: Rect, b: Rect) -> bool {
+    a.x <= b.x + b.width && b.x <= a.x + a.width && a.y <= b.y + b.height && b.y <= a.y + a.height
+}
+
+/// The bounding box of `a` and `b`.
+fn union(a: Rect, b: Rect) -> Rect {
+    let (x0, y0) = (a.x.min(b.x), a.y.min(b.y));
+    let (x1, y1) = (
+        (a.x + a.width).max(b.x + b.width),
+        (a.y + a.height).max(b.y + b.height),
+    );
+    Rect {
+        x: x0,
+        y: y0,
+        width: x1 - x0,
+        height: y1 - y0,
+    }
+}

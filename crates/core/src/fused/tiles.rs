@@ -1,0 +1,213 @@
+//! Where the fused vote can be bright at all, tile by tile.
+//!
+//! A pixel votes bright only when at least `votes` pixels of its k×k window
+//! are dark. The region is cut into square tiles of side `r = k / 2` (at
+//! least 2): the windows of a tile's pixels lie in the tile widened by
+//! `r`, which meets only the tile and its eight neighbours. When those nine
+//! tiles hold fewer than `votes` dark pixels, every vote of the tile is 0 and
+//! it is never computed. Where a window reaches past the frame's edge the
+//! border replicates pixels, each at most `2r + 1` times along that axis, so
+//! such a tile's dark count is taken that many times over before comparing.
+
+use crate::{FrameRef, Rect};
+use core::ops::Range;
+
+/// The tile grid over a region and the dark counts of three rows of its tiles.
+pub(super) struct Tiles<'s> {
+    /// Tile side in pixels.
+    pub side: usize,
+    /// Tiles across the region (the last one may be narrower).
+    pub across: usize,
+    /// Tiles down the region (the last one may be shorter).
+    pub down: usize,
+    region: Rect,
+    frame: (usize, usize),
+    r: usize,
+    /// Dark below this level.
+    t: u32,
+    votes: u32,
+    /// The tile columns and rows whose windows stay inside the frame.
+    inner: (Range<usize>, Range<usize>),
+    /// Four rows of `across + 2` counts (tile columns -1..=across): the dark
+    /// pixels of tile rows j - 1, j and j + 1 (row jj in slot (jj + 1) % 3),
+    /// then their sums down each column.
+    counts: &'s mut [u32],
+}
+
+/// Tile side for a vote of radius `r`: `r` (a tile widened by `r` is then
+/// exactly its 3×3 tiles), at least 2.
+const fn side(r: usize) -> usize {
+    if r > 2 {
+        r
+    } else {
+        2
+    }
+}
+
+/// `u32` counters the tiles of a `width`-pixel region need for radius `r`.
+pub(super) const fn needed(width: usize, r: usize) -> usize {
+    4 * (width.div_ceil(side(r)) + 2)
+}
+
+/// `u32` counters enough for any radius ([`needed`] is largest at side 2).
+pub(super) const fn scratch_len(width: usize) -> usize {
+    needed(width, 0)
+}
+
+impl<'s> Tiles<'s> {
+    /// The tiles of `region` of `src` for a vote of radius `r` that needs
+    /// `votes` pixels below `t`, counting in the front of `scratch`, which
+    /// must hold [`needed`]`(region.width, r)`; returns the rest of it.
+    pub fn new(
+        src: &FrameRef<'_>,
+        region: Rect,
+        r: usize,
+        t: u32,
+        votes: u32,
+        scratch: &'s mut [u32],
+    ) -> (Self, &'s mut [u32]) {
+        let side = side(r);
+        let across = region.width.div_ceil(side);
+        let (counts, rest) = scratch.split_at_mut(4 * (across + 2));
+        let down = region.height.div_ceil(side);
+        // Tiles `0..n` whose windows stay off the frame's edges, of `side`
+        // pixels from `start` on an axis `size` long (the last up to `end`).
+        let inner = |start: usize, end: usize, n: usize, size: usize| {
+            let first = (0..n).find(|&i| start + i * side >= r).unwrap_or(n);
+            let last = (0..n)
+                .rev()
+                .find(|&i| (start + (i + 1) * side).min(end) - 1 + r < size)
+                .map_or(0, |i| i + 1);
+            first..last.max(first)
+        };
+        let inner = (
+            inner(region.x, region.x + region.width, across, src.width()),
+            inner(region.y, region.y + region.height, down, src.height()),
+        );
+        let tiles = Tiles {
+            side,
+            across,
+            down,
+            inner,
+            region,
+            frame: (src.width(), src.height()),
+            r,
+            t,
+            votes,
+            counts,
+        };
+        (tiles, rest)
+    }
+
+    /// Counts what band `j` (tile row `j`, taken in order from 0) needs.
+    pub fn band(&mut self, src: &FrameRef<'_>, j: usize) {
+        let j = j as isize;
+        if j == 0 {
+            self.count_row(src, -1);
+            self.count_row(src, 0);
+        }
+        self.count_row(src, j + 1);
+        let n = self.across + 2;
+        let (rows, sums) = self.counts.split_at_mut(3 * n);
+        let (a, rest) = rows.split_at(n);
+        let (b, c) = rest.split_at(n);
+        for (((s, &a), &b), &c) in sums.iter_mut().zip(a).zip(b).zip(c) {
+            *s = a + b + c;
+        }
+    }
+
+    /// Calls `f(start, end)` for each run of tiles `start..end` of band `j`
+    /// (after [`Tiles::band`]`(j)`) that may hold a bright vote.
+    #[inline(always)]
+    pub fn runs(&self, j: usize, mut f: impl FnMut(usize, usize)) {
+        let n = self.across + 2;
+        let edge_row = !self.inner.1.contains(&j);
+        let mut start = None;
+        for (i, w) in self.counts[3 * n..4 * n].windows(3).enumerate() {
+            let dark = w[0] + w[1] + w[2];
+            let live = dark >= self.votes
+                || (dark > 0
+                    && (edge_row || !self.inner.0.contains(&i))
+                    && self.replicated(dark, i, edge_row));
+            match (live, start) {
+                (true, None) => start = Some(i),
+                (false, Some(s)) => {
+                    f(s, i);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            f(s, self.across);
+        }
+    }
+
+    /// Whether `dark` pixels can pass the vote in tile column `i` of a band
+    /// on the frame's edge (`edge_row`) or not, the border replicating them.
+    fn replicated(&self, dark: u32, i: usize, edge_row: bool) -> bool {
+        let repeats = 2 * self.r as u64 + 1;
+        let mx = if self.inner.0.contains(&i) {
+            1
+        } else {
+            repeats
+        };
+        let my = if edge_row { repeats } else { 1 };
+        dark as u64 * mx * my >= self.votes as u64
+    }
+
+    /// Counts the dark pixels of tile row `jj` (-1..=down), every tile column
+    /// -1..=across, the frame cutting off what lies outside it.
+    fn count_row(&mut self, src: &FrameRef<'_>, jj: isize) {
+        let n = self.across + 2;
+        let slot = (jj + 1) as usize % 3;
+        let out = &mut self.counts[slot * n..(slot + 1) * n];
+        out.fill(0);
+        let (fw, fh) = (self.frame.0, self.frame.1 as isize);
+        let top = self.region.y as isize + jj * self.side as isize;
+        let (y0, y1) = (top.clamp(0, fh), (top + self.side as isize).clamp(0, fh));
+        let x = self.region.x;
+        let lead = x.min(self.side);
+        let end = (x + (self.across + 1) * self.side).min(fw);
+        let t = self.t;
+        let (first, tiles) = out.split_at_mut(1);
+        for y in y0 as usize..y1 as usize {
+            let (before, row) = src.row(y)[x - lead..end].split_at(lead);
+            first[0] += dark(before, t);
+            match self.side {
+                2 => count::<2>(tiles, row, t),
+                3 => count::<3>(tiles, row, t),
+                4 => count::<4>(tiles, row, t),
+                5 => count::<5>(tiles, row, t),
+                6 => count::<6>(tiles, row, t),
+                7 => count::<7>(tiles, row, t),
+                side => {
+                    for (g, chunk) in tiles.iter_mut().zip(row.chunks(side)) {
+                        *g += dark(chunk, t);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Pixels of `px` below `t`.
+#[inline(always)]
+fn dark(px: &[u8], t: u32) -> u32 {
+    px.iter().map(|&v| u32::from((v as u32) < t)).sum()
+}
+
+/// Adds the pixels below `t` of each `N`-pixel chunk of `row` to `tiles`
+/// (the last chunk may be shorter).
+#[inline(always)]
+fn count<const N: usize>(tiles: &mut [u32], row: &[u8], t: u32) {
+    let chunks = row.chunks_exact(N);
+    let rest = chunks.remainder();
+    let whole = chunks.len();
+    for (g, chunk) in tiles.iter_mut().zip(chunks) {
+        *g += dark(chunk, t);
+    }
+    if let Some(g) = tiles.get_mut(whole) {
+        *g += dark(rest, t);
+    }
+}
