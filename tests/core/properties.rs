@@ -497,3 +497,27 @@ fn steer_band_edges_equal_reference() {
         }
     }
 }
+
+/// A window wider than the region on both sides, the scratch exactly what
+/// `scratch_len` says for the region: the column counts span `width + 2r`.
+#[test]
+fn majority_region_with_a_window_wider_than_the_scratch_margin() {
+    let img = common::make(280, 3, common::Kind::Noise, 7);
+    let frame = FrameRef::packed(&img.data, img.width, img.height).unwrap();
+    let (k, bright) = (131, 120);
+    let region = Rect {
+        x: 135,
+        y: 1,
+        width: 10,
+        height: 2,
+    };
+    let mut out = vec![0u8; region.width * region.height];
+    let mut dst = FrameMut::packed(&mut out, region.width, region.height).unwrap();
+    let mut sums = vec![0u32; fused::scratch_len(region.width)];
+    majority_region(&frame, region, &mut dst, k, bright, &mut sums).unwrap();
+    let full = reference::threshold(&reference::negate(&reference::median(&img, k)), bright);
+    let want: Vec<u8> = (1..3)
+        .flat_map(|y| full.data[y * 280 + 135..y * 280 + 145].to_vec())
+        .collect();
+    assert_eq!(out, want);
+}
