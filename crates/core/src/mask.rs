@@ -15,6 +15,27 @@ pub struct Rect {
     pub height: usize,
 }
 
+impl Rect {
+    /// Whether the two overlap or touch (share an edge or a corner).
+    pub(crate) fn meets(&self, o: &Rect) -> bool {
+        self.x <= o.x + o.width
+            && o.x <= self.x + self.width
+            && self.y <= o.y + o.height
+            && o.y <= self.y + self.height
+    }
+
+    /// The bounding box of the two.
+    pub(crate) fn union(&self, o: &Rect) -> Rect {
+        let (x, y) = (self.x.min(o.x), self.y.min(o.y));
+        Rect {
+            x,
+            y,
+            width: (self.x + self.width).max(o.x + o.width) - x,
+            height: (self.y + self.height).max(o.y + o.height) - y,
+        }
+    }
+}
+
 /// One run of set mask pixels on a row: columns `x0..x1` of row `y`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Span {

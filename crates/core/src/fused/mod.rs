@@ -99,7 +99,8 @@ pub(crate) fn majority_lit(
     };
     let mut lit = Lit::default();
     if k < MIN_TILED {
-        vote.run(src, region, dst, (0, 0), sums);
+        // Every pixel voted, so finding the 1s would cost a tenth more here.
+        vote.rows::<false>(src, region, dst, (0, 0), sums, false);
         lit.add(Rect {
             x: 0,
             y: 0,
@@ -109,9 +110,42 @@ pub(crate) fn majority_lit(
     }
     let (mut tiles, sums) = Tiles::new(src, region, r, vote.t, vote.votes, sums);
     let side = tiles.side;
+    // Whether the vote's column counts are those of the full width up to
+    // the last row of the band before.
+    let mut carried = false;
+    // Bands voted whole without counting their tiles, the last time a
+    // mostly live band was met, and how many are left.
+    let (mut skip, mut left) = (0, 0);
     for j in 0..tiles.down {
-        tiles.band(src, j);
         let (y0, y1) = (j * side, ((j + 1) * side).min(h));
+        let band = Rect {
+            x: region.x,
+            y: region.y + y0,
+            width: w,
+            height: y1 - y0,
+        };
+        let whole = left > 0 || {
+            let live = tiles.band(src, j);
+            2 * live > tiles.across
+        };
+        if whole {
+            // Mostly live: the whole band, going on from the band above. The
+            // bands after it are voted whole too, twice as many each time
+            // (up to 16), so a dark frame costs little more than a vote.
+            if left > 0 {
+                left -= 1;
+            } else {
+                skip = (2 * skip).clamp(1, MAX_SKIP);
+                left = skip;
+            }
+            let ones = vote.rows::<true>(src, band, dst, (0, y0), sums, carried);
+            carried = true;
+            if let Some(ones) = ones {
+                lit.add(ones);
+            }
+            continue;
+        }
+        (skip, carried) = (0, false);
         for y in y0..y1 {
             dst.row_mut(y).fill(0);
         }
@@ -119,18 +153,19 @@ pub(crate) fn majority_lit(
             let (x0, x1) = (start * side, (end * side).min(w));
             let run = Rect {
                 x: region.x + x0,
-                y: region.y + y0,
                 width: x1 - x0,
-                height: y1 - y0,
+                ..band
             };
-            vote.run(src, run, dst, (x0, y0), sums);
-            if let Some(ones) = ones(dst, x0..x1, y0..y1) {
+            if let Some(ones) = vote.rows::<true>(src, run, dst, (x0, y0), sums, false) {
                 lit.add(ones);
             }
         });
     }
     Ok(lit)
 }
+
+/// Most bands voted whole in a row before the tiles are counted again.
+const MAX_SKIP: usize = 16;
 
 /// The smallest median the tiles are tried for: at k = 3 a tile's
 /// neighbourhood is 36 pixels for a vote of 5, which noise alone passes.
@@ -145,15 +180,19 @@ struct Vote {
 
 impl Vote {
     /// Votes the pixels of `run` (frame coordinates) into `dst` with its
-    /// corner at `at`; `sums` holds [`dense_needed`]`(run.width, k / 2)`.
-    fn run(
+    /// corner at `at`; `sums` holds [`dense_needed`]`(run.width, k / 2)`,
+    /// and with `carried` the column counts of the same columns for the row
+    /// above `run` (left there by the call that voted that row). Returns
+    /// the bounding box (in `dst`) of the 1s it wrote if `FIND`, else `None`.
+    fn rows<const FIND: bool>(
         &self,
         src: &FrameRef<'_>,
         run: Rect,
         dst: &mut FrameMut<'_>,
         at: (usize, usize),
         sums: &mut [u32],
-    ) {
+        carried: bool,
+    ) -> Option<Rect> {
         let (w, fw, k) = (run.width, src.width(), self.k);
         let r = k / 2;
         // The padded columns run.x - r .. run.x + w + r: `lead` copies of
@@ -168,15 +207,18 @@ impl Vote {
         let t = self.t;
         let dark = |v: u8| u32::from((v as u32) < t);
         let (ri, y0) = (r as isize, run.y as isize);
-        column.fill(0);
-        for dy in -ri..=ri {
-            for (c, &v) in column.iter_mut().zip(&src.row_clamped(y0 + dy)[c0..c1]) {
-                *c += dark(v);
+        let mut ones = Ones::default();
+        if !carried {
+            column.fill(0);
+            for dy in -ri..=ri {
+                for (c, &v) in column.iter_mut().zip(&src.row_clamped(y0 + dy)[c0..c1]) {
+                    *c += dark(v);
+                }
             }
         }
         for y in 0..run.height {
             let yi = y0 + y as isize;
-            if y > 0 {
+            if y > 0 || carried {
                 let (out, inp) = (src.row_clamped(yi - ri - 1), src.row_clamped(yi + ri));
                 for ((c, &o), &i) in column.iter_mut().zip(&out[c0..c1]).zip(&inp[c0..c1]) {
                     *c = *c + dark(i) - dark(o);
@@ -195,10 +237,16 @@ impl Vote {
             prefix[0] = 0;
             let (lower, upper) = (&prefix[..w], &prefix[k..k + w]);
             let out = &mut dst.row_mut(at.1 + y)[at.0..at.0 + w];
+            let mut any = 0;
             for ((d, &hi), &lo) in out.iter_mut().zip(upper).zip(lower) {
                 *d = u8::from(hi - lo >= self.votes);
+                any |= *d;
+            }
+            if FIND && any != 0 {
+                ones.add_row(out, at.0, at.1 + y);
             }
         }
+        ones.rect()
     }
 }
 
@@ -210,37 +258,40 @@ fn prefix_pad(out: &mut [u32], c: u32, acc: &mut u32) {
     }
 }
 
-/// The bounding box of the 1s of `dst` in `columns` × `rows`, `None` when
-/// there are none.
-fn ones(
-    dst: &FrameMut<'_>,
-    columns: core::ops::Range<usize>,
-    rows: core::ops::Range<usize>,
-) -> Option<Rect> {
-    let mut seen: Option<(usize, usize, usize, usize)> = None;
-    for y in rows {
-        let px = &dst.row(y)[columns.clone()];
-        if let (Some(a), Some(b)) = (
-            px.iter().position(|&v| v != 0),
-            px.iter().rposition(|&v| v != 0),
-        ) {
-            let (a, b) = (columns.start + a, columns.start + b);
-            seen = Some(match seen {
-                None => (a, b, y, y),
-                Some((x0, x1, y0, _)) => (x0.min(a), x1.max(b), y0, y),
-            });
-        }
+/// The bounding box of the 1s seen so far, row by row.
+#[derive(Default)]
+struct Ones {
+    /// Columns `x0..=x1`, rows `y0..=y1`, once any 1 is seen.
+    seen: Option<(usize, usize, usize, usize)>,
+}
+
+impl Ones {
+    /// Takes in the 1s of `px`, which is row `y` from column `x` on.
+    fn add_row(&mut self, px: &[u8], x: usize, y: usize) {
+        let Some(a) = px.iter().position(|&v| v != 0) else {
+            return;
+        };
+        let b = px.iter().rposition(|&v| v != 0).unwrap_or(a);
+        let (a, b) = (x + a, x + b);
+        self.seen = Some(match self.seen {
+            None => (a, b, y, y),
+            Some((x0, x1, y0, _)) => (x0.min(a), x1.max(b), y0, y),
+        });
     }
-    seen.map(|(x0, x1, y0, y1)| Rect {
-        x: x0,
-        y: y0,
-        width: x1 + 1 - x0,
-        height: y1 + 1 - y0,
-    })
+
+    /// The box, `None` when no 1 was seen.
+    fn rect(&self) -> Option<Rect> {
+        self.seen.map(|(x0, x1, y0, y1)| Rect {
+            x: x0,
+            y: y0,
+            width: x1 + 1 - x0,
+            height: y1 + 1 - y0,
+        })
+    }
 }
 
 /// Most boxes a [`Lit`] keeps apart.
-const BOXES: usize = 16;
+pub(crate) const BOXES: usize = 16;
 
 /// Up to [`BOXES`] rectangles that together hold every 1 of a binary image.
 #[derive(Debug, Clone, Copy, Default)]
@@ -261,8 +312,8 @@ impl Lit {
     fn add(&mut self, mut b: Rect) {
         let mut i = 0;
         while i < self.len {
-            if near(self.boxes[i], b) {
-                b = union(self.boxes[i], b);
+            if self.boxes[i].meets(&b) {
+                b = self.boxes[i].union(&b);
                 self.len -= 1;
                 self.boxes[i] = self.boxes[self.len];
                 i = 0;
@@ -276,33 +327,13 @@ impl Lit {
             return;
         }
         let area = |r: Rect| r.width * r.height;
-        let growth = |r: Rect| area(union(r, b)) - area(r);
+        let growth = |r: Rect| area(r.union(&b)) - area(r);
         let mut best = 0;
         for (i, &r) in self.boxes.iter().enumerate() {
             if growth(r) < growth(self.boxes[best]) {
                 best = i;
             }
         }
-        self.boxes[best] = union(self.boxes[best], b);
-    }
-}
-
-/// Whether `a` and `b` overlap or touch (share an edge or a corner).
-fn near(a: Rect, b: Rect) -> bool {
-    a.x <= b.x + b.width && b.x <= a.x + a.width && a.y <= b.y + b.height && b.y <= a.y + a.height
-}
-
-/// The bounding box of `a` and `b`.
-fn union(a: Rect, b: Rect) -> Rect {
-    let (x0, y0) = (a.x.min(b.x), a.y.min(b.y));
-    let (x1, y1) = (
-        (a.x + a.width).max(b.x + b.width),
-        (a.y + a.height).max(b.y + b.height),
-    );
-    Rect {
-        x: x0,
-        y: y0,
-        width: x1 - x0,
-        height: y1 - y0,
+        self.boxes[best] = self.boxes[best].union(&b);
     }
 }

@@ -30,8 +30,10 @@ pub(super) struct Tiles<'s> {
     inner: (Range<usize>, Range<usize>),
     /// Four rows of `across + 2` counts (tile columns -1..=across): the dark
     /// pixels of tile rows j - 1, j and j + 1 (row jj in slot (jj + 1) % 3),
-    /// then their sums down each column.
+    /// then those of each tile's 3×3 neighbourhood (tile i in slot i).
     counts: &'s mut [u32],
+    /// The last tile row counted.
+    counted: isize,
 }
 
 /// Tile side for a vote of radius `r`: `r` (a tile widened by `r` is then
@@ -95,18 +97,21 @@ impl<'s> Tiles<'s> {
             t,
             votes,
             counts,
+            counted: -2,
         };
         (tiles, rest)
     }
 
-    /// Counts what band `j` (tile row `j`, taken in order from 0) needs.
-    pub fn band(&mut self, src: &FrameRef<'_>, j: usize) {
+    /// Counts what band `j` needs (tile rows `j - 1..=j + 1`, those of the
+    /// band before kept; bands come in increasing order, some skipped);
+    /// returns how many of its tiles hold at least `votes` dark pixels
+    /// around them (live whatever the border).
+    pub fn band(&mut self, src: &FrameRef<'_>, j: usize) -> usize {
         let j = j as isize;
-        if j == 0 {
-            self.count_row(src, -1);
-            self.count_row(src, 0);
+        for jj in (self.counted + 1).max(j - 1)..=j + 1 {
+            self.count_row(src, jj);
         }
-        self.count_row(src, j + 1);
+        self.counted = j + 1;
         let n = self.across + 2;
         let (rows, sums) = self.counts.split_at_mut(3 * n);
         let (a, rest) = rows.split_at(n);
@@ -114,6 +119,14 @@ impl<'s> Tiles<'s> {
         for (((s, &a), &b), &c) in sums.iter_mut().zip(a).zip(b).zip(c) {
             *s = a + b + c;
         }
+        // Then across, in place: tile i's 3×3 neighbourhood in slot i.
+        let mut live = 0;
+        for i in 0..self.across {
+            let dark = sums[i] + sums[i + 1] + sums[i + 2];
+            sums[i] = dark;
+            live += usize::from(dark >= self.votes);
+        }
+        live
     }
 
     /// Calls `f(start, end)` for each run of tiles `start..end` of band `j`
@@ -123,8 +136,7 @@ impl<'s> Tiles<'s> {
         let n = self.across + 2;
         let edge_row = !self.inner.1.contains(&j);
         let mut start = None;
-        for (i, w) in self.counts[3 * n..4 * n].windows(3).enumerate() {
-            let dark = w[0] + w[1] + w[2];
+        for (i, &dark) in self.counts[3 * n..3 * n + self.across].iter().enumerate() {
             let live = dark >= self.votes
                 || (dark > 0
                     && (edge_row || !self.inner.0.contains(&i))
