@@ -1,4 +1,5 @@
-"""Time OpenCV's medianBlur and homing's median on the same frame, alternating.
+"""Time OpenCV's medianBlur and homing's median on the same frame, alternating;
+then the fused detection against OpenCV doing the same job in its own calls.
 
     pip install opencv-python-headless numpy
     cargo build --release -p homing-cli && python3 scripts/opencv-median.py
@@ -7,7 +8,11 @@ The frame is `homing bench`'s built-in 640x480 scene (written with
 --save-scene). Each round times OpenCV (one thread) at every k, then
 `homing bench --input` at every k; a round's ratio is homing / OpenCV, so a
 slow phase of the machine slows both sides of it. Prints, per k, the median
-over rounds of each time (µs) and of the ratio.
+over rounds of each time (µs) and of the ratio. The detection's baseline is
+medianBlur, bitwise_not, threshold at 160 (`homing bench`'s detect stage:
+255 - median >= 160), an unnormalised 41x41 boxFilter and minMaxLoc, against
+`homing bench --stage detect` (the same window, the best position, its
+centroid and bounding box).
 """
 import argparse
 import json
@@ -46,27 +51,59 @@ def opencv_us(k):
     return statistics.median(samples)
 
 
+def opencv_detect_us(k):
+    def once():
+        m = cv2.medianBlur(src, k)
+        neg = cv2.bitwise_not(m)
+        _, binary = cv2.threshold(neg, 159, 1, cv2.THRESH_BINARY)
+        sums = cv2.boxFilter(binary, cv2.CV_32F, (41, 41), normalize=False)
+        return cv2.minMaxLoc(sums)
+
+    once()
+    samples = []
+    for _ in range(args.reps):
+        t = time.perf_counter()
+        once()
+        samples.append((time.perf_counter() - t) * 1e6)
+    return statistics.median(samples)
+
+
 def homing_us():
-    cmd = [args.homing, "bench", "--input", scene.name, "--reps", str(args.reps), "--json"]
+    cmd = [args.homing, "bench", "--input", scene.name, "--reps", str(args.reps), "--json",
+           "--stage", "median,detect"]
     for k in args.k:
         cmd += ["--median", str(k)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     rows = [json.loads(line) for line in out.splitlines()]
-    return {r["k"]: r["median_us"] for r in rows if r["stage"] == "median"}
+    return ({r["k"]: r["median_us"] for r in rows if r["stage"] == "median"},
+            {r["k"]: r["median_us"] for r in rows if r["stage"] == "detect"})
 
 
 runs = {k: [] for k in args.k}
+detects = {k: [] for k in args.k}
 for _ in range(args.rounds):
     cv = {k: opencv_us(k) for k in args.k}
-    ours = homing_us()
+    cv_detect = {k: opencv_detect_us(k) for k in args.k}
+    ours, ours_detect = homing_us()
     for k in args.k:
         runs[k].append((cv[k], ours[k]))
+        detects[k].append((cv_detect[k], ours_detect[k]))
 
-print(f"{src.shape[1]}x{src.shape[0]}, OpenCV {cv2.__version__} one thread, "
-      f"{args.rounds} rounds of {args.reps} reps, medians")
-print(f"{'k':>3} {'OpenCV µs':>10} {'homing µs':>10} {'homing/OpenCV':>14}")
-for k in args.k:
-    cv = statistics.median(c for c, _ in runs[k])
-    ours = statistics.median(h for _, h in runs[k])
-    ratio = statistics.median(h / c for c, h in runs[k])
-    print(f"{k:>3} {cv:>10.1f} {ours:>10.1f} {ratio:>14.2f}")
+
+
+def table(title, pairs):
+    """Prints, per k, the median OpenCV and homing times and of their ratio."""
+    print(title)
+    print(f"{'k':>3} {'OpenCV µs':>10} {'homing µs':>10} {'homing/OpenCV':>14}")
+    for k in args.k:
+        cv = statistics.median(c for c, _ in pairs[k])
+        ours = statistics.median(h for _, h in pairs[k])
+        ratio = statistics.median(h / c for c, h in pairs[k])
+        print(f"{k:>3} {cv:>10.1f} {ours:>10.1f} {ratio:>14.3f}")
+
+
+table(f"{src.shape[1]}x{src.shape[0]}, OpenCV {cv2.__version__} one thread, "
+      f"{args.rounds} rounds of {args.reps} reps, medians; the median", runs)
+print()
+table("detection: OpenCV median, not, threshold, 41x41 box sum, max; homing's fused detect",
+      detects)

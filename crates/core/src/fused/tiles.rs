@@ -2,7 +2,7 @@
 //!
 //! A pixel votes bright only when at least `votes` pixels of its k×k window
 //! are dark. The region is cut into square tiles of side `r = k / 2` (at
-//! least 2): the windows of a tile's pixels lie in the tile widened by
+//! least 3): the windows of a tile's pixels lie in the tile widened by
 //! `r`, which meets only the tile and its eight neighbours. When those nine
 //! tiles hold fewer than `votes` dark pixels, every vote of the tile is 0 and
 //! it is never computed. Where a window reaches past the frame's edge the
@@ -37,12 +37,14 @@ pub(super) struct Tiles<'s> {
 }
 
 /// Tile side for a vote of radius `r`: `r` (a tile widened by `r` is then
-/// exactly its 3×3 tiles), at least 2.
+/// exactly its 3×3 tiles), at least 3 (2-pixel tiles cost more to count than
+/// they save, and fat LTO built their count 1.5× slower than release did on
+/// ARMv7 with NEON).
 const fn side(r: usize) -> usize {
-    if r > 2 {
+    if r > 3 {
         r
     } else {
-        2
+        3
     }
 }
 
@@ -51,7 +53,7 @@ pub(super) const fn needed(width: usize, r: usize) -> usize {
     4 * (width.div_ceil(side(r)) + 2)
 }
 
-/// `u32` counters enough for any radius ([`needed`] is largest at side 2).
+/// `u32` counters enough for any radius ([`needed`] is largest at side 3).
 pub(super) const fn scratch_len(width: usize) -> usize {
     needed(width, 0)
 }
@@ -187,7 +189,6 @@ impl<'s> Tiles<'s> {
             let (before, row) = src.row(y)[x - lead..end].split_at(lead);
             first[0] += dark(before, t);
             match self.side {
-                2 => count::<2>(tiles, row, t),
                 3 => count::<3>(tiles, row, t),
                 4 => count::<4>(tiles, row, t),
                 5 => count::<5>(tiles, row, t),
