@@ -7,7 +7,7 @@
 //! mask's bounding box as an upper bound and counts its row spans only where
 //! that bound could still win.
 
-use crate::fused::BOXES;
+use crate::fused::Lit;
 use crate::mask::{Mask, Rect, Span};
 use crate::{Error, FrameRef};
 
@@ -167,34 +167,20 @@ pub(crate) fn scan_lit(
         (first, last + window - first)
     };
     // The part of the frame each box's corners and windows cover, parts that
-    // overlap merged (so no pixel is scanned twice).
-    let mut parts = [Rect::default(); BOXES];
-    let mut n = 0;
-    for b in lit.iter().take(BOXES) {
+    // meet merged (so no pixel is scanned twice).
+    let mut parts = Lit::default();
+    for b in lit {
         let (x, width) = corners(b.x, b.width, ww, fw);
         let (y, height) = corners(b.y, b.height, wh, fh);
-        parts[n] = Rect {
+        parts.add(Rect {
             x,
             y,
             width,
             height,
-        };
-        n += 1;
-    }
-    let mut i = 0;
-    while i < n {
-        match (i + 1..n).find(|&j| parts[i].meets(&parts[j])) {
-            Some(j) => {
-                parts[i] = parts[i].union(&parts[j]);
-                n -= 1;
-                parts[j] = parts[n];
-                i = 0;
-            }
-            None => i += 1,
-        }
+        });
     }
     let mut found: Option<(usize, usize, u32)> = None;
-    for &rect in &parts[..n] {
+    for &rect in parts.boxes() {
         let (x, y) = (rect.x, rect.y);
         let part = frame.region(rect)?;
         let Some((px, py, count)) = best(&part, params, sums)? else {

@@ -291,7 +291,7 @@ impl Ones {
 }
 
 /// Most boxes a [`Lit`] keeps apart.
-pub(crate) const BOXES: usize = 16;
+const BOXES: usize = 16;
 
 /// Up to [`BOXES`] rectangles that together hold every 1 of a binary image.
 #[derive(Debug, Clone, Copy, Default)]
@@ -309,7 +309,7 @@ impl Lit {
     /// Takes in `b`: merged into a box it meets or touches (and so on, while
     /// merged boxes meet others), a box of its own while there is room, else
     /// merged into the box that grows least.
-    fn add(&mut self, mut b: Rect) {
+    pub fn add(&mut self, mut b: Rect) {
         let mut i = 0;
         while i < self.len {
             if self.boxes[i].meets(&b) {
