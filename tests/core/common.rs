@@ -79,10 +79,17 @@ pub fn images(max: usize) -> impl Strategy<Value = (Gray, usize)> {
     sized(1..=max, 1..=max)
 }
 
-/// Frames wider than the median's 96-column strips, so strip edges are crossed
-/// (and the even/odd split of the network medians sees many widths).
+/// Frames wider than the median's strips (96 columns on x86-64, 256 on ARM),
+/// so strip edges are crossed (and the even/odd split of the network medians
+/// sees many widths).
 pub fn wide_images() -> impl Strategy<Value = (Gray, usize)> {
-    sized(90..=330, 1..=9)
+    sized(90..=560, 1..=9)
+}
+
+/// Frames wider than the ARM median's strips at k up to 101 (4 k columns), a
+/// few rows high.
+pub fn wider_images() -> impl Strategy<Value = (Gray, usize)> {
+    sized(260..=720, 1..=3)
 }
 
 fn sized(

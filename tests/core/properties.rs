@@ -1,7 +1,7 @@
 //! Every core routine against its naive reference, exactly, on random frames
 //! (1..=48 a side, strided rows, all kinds of content, windows beyond the frame).
 
-use crate::common::{self, images, wide_images};
+use crate::common::{self, images, wide_images, wider_images};
 use homing_core::{
     fused, majority, majority_region, mask, median, negate, negate_in_place, scan, threshold,
     to_gray, Config, Detector, Error, FrameMut, FrameRef, Mask, MinCount, Mode, PackedFrame,
@@ -346,6 +346,20 @@ proptest! {
             });
             prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    #[test]
+    fn median_equals_reference_across_strips_at_large_k((img, pad) in wider_images(), k_seed in 32usize..=50) {
+        let k = 2 * k_seed + 1;
+        let got = run(&img, pad, |s, d| {
+            let mut scratch = vec![0u8; homing_core::median::scratch_len(img.width, k)];
+            median(s, d, k, &mut scratch).unwrap();
+        });
+        prop_assert_eq!(got, reference::median(&img, k).data, "k={}", k);
     }
 }
 

@@ -6,15 +6,14 @@
 //! algorithm that is fastest for it:
 //!
 //! * k = 1 copies;
-//! * k = 3 to 9: sorting networks over whole rows (`network.rs`): columns of
-//!   the window are sorted once per row and shared by neighbouring pixels;
-//!   at k = 3 a pruned selection network runs on 16 pixels at a time, at
-//!   k = 5, 7, 9 generated merge networks (`network5.rs` …) share the work of
-//!   two neighbouring windows on their common columns; k = 9 only where the
-//!   CPU has vector min/max (SSE2 or NEON), the histogram below otherwise;
-//! * k ≥ 11: Perreault–Hébert constant-time median (`histogram.rs`): per-column
-//!   histograms with a coarse (16-bin) and fine (256-bin) level, the fine
-//!   level summed only for the coarse bin the median is in.
+//! * k = 3: a pruned selection network on 16 pixels at a time (`network.rs`),
+//!   the window's columns sorted once per row and shared by neighbouring pixels;
+//! * k = 5, 7, 9 where the CPU has vector min/max (SSE2 or NEON): generated
+//!   merge networks (`network5.rs` …) that share the work of two neighbouring
+//!   windows on their common columns;
+//! * every other k: Perreault–Hébert constant-time median (`histogram.rs`),
+//!   with the counts in vector registers on x86-64 and tracked in 32-bit words
+//!   elsewhere.
 //!
 //! On x86-64 the whole median also has an AVX2 build, chosen at run time when
 //! the CPU has AVX2 (`cpufeatures`: CPUID and the OS's saved register state).
@@ -31,11 +30,12 @@ mod network9;
 use crate::frame::same_size;
 use crate::{Error, FrameMut, FrameRef};
 
-/// Whether k = 9 runs its network, which needs vector min/max to beat the
-/// histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M) the
-/// network costs 1 380 instructions per pixel against the histogram's 804
-/// (armv7, `qemu-arm` icount). `homing_neon` is set by `build.rs`.
-const NETWORK_9: bool = cfg!(any(target_feature = "sse2", homing_neon));
+/// Whether k = 5, 7 and 9 run their networks, which need vector min/max to
+/// beat the histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M)
+/// the networks cost 222, 536 and 1 380 ARMv5TE instructions per pixel
+/// against the histogram's 154, 144 and 136 (`qemu-arm -cpu arm926` icount).
+/// `homing_neon` is set by `build.rs`.
+const NETWORKS: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
 /// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
 const MAX_LANES: usize = 32;
@@ -56,8 +56,8 @@ pub fn check_kernel(k: usize) -> Result<(), Error> {
 pub const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
         0..=2 => 0,
-        3 | 5 | 7 => network::scratch_len(width, k),
-        9 if NETWORK_9 => network::scratch_len(width, k),
+        3 => network::scratch_len(width, k),
+        5 | 7 | 9 if NETWORKS => network::scratch_len(width, k),
         _ => histogram::scratch_len(width, k),
     }
 }
@@ -99,7 +99,7 @@ pub fn median(
         };
         return Ok(());
     }
-    run::<16, histogram::Wide>(src, dst, k, scratch);
+    run::<16, histogram::Baseline>(src, dst, k, scratch);
     Ok(())
 }
 
@@ -127,13 +127,13 @@ pub fn instruction_set() -> &'static str {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn median_avx2(src: &FrameRef<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
-    run::<32, histogram::WideAvx2>(src, dst, k, scratch);
+    run::<32, histogram::Avx2>(src, dst, k, scratch);
 }
 
 /// The median at `k` after the checks, with `L` pixels per k = 3 vector and
-/// `W` the histogram's window counts above k = 15.
+/// `H` the histogram's build.
 #[inline(always)]
-fn run<const L: usize, W: histogram::Counts>(
+fn run<const L: usize, H: histogram::Build>(
     src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
     k: usize,
@@ -146,9 +146,9 @@ fn run<const L: usize, W: histogram::Counts>(
             }
         }
         3 => network::median3::<L>(src, dst, scratch),
-        5 => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
-        7 => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
-        9 if NETWORK_9 => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
-        _ => histogram::median::<W>(src, dst, k, scratch),
+        5 if NETWORKS => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
+        7 if NETWORKS => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
+        9 if NETWORKS => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
+        _ => H::median(src, dst, k, scratch),
     }
 }

@@ -10,7 +10,7 @@ use core::arch::x86_64::{
     _mm256_subs_epu16, _mm_loadu_si128,
 };
 
-use super::{Bins, Counts};
+use super::vector::{Bins, Counts};
 
 /// Runs AVX2 intrinsics, which are `unsafe` to call outside `#[target_feature]` code.
 macro_rules! avx2 {

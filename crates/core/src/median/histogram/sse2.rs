@@ -16,7 +16,7 @@ use core::arch::x86_64::{
     _mm_unpacklo_epi8,
 };
 
-use super::{Bins, Counts};
+use super::vector::{Bins, Counts};
 
 /// Runs SSE2 intrinsics, which are `unsafe` to call outside `#[target_feature]` code.
 macro_rules! sse2 {

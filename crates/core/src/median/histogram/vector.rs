@@ -1,0 +1,226 @@
+//! The histogram median in vector registers (x86-64: SSE2, or AVX2 in the
+//! median's AVX2 build).
+//!
+//! Every column keeps a histogram of the `k` pixels above and below the current
+//! row, at two levels: coarse (16 bins of 16 values) and fine (16 segments of 16
+//! values). Both are stored *cumulatively* within their 16 bins (entry `i`
+//! counts the bins `0..=i`), so inserting or removing a pixel is one 16-byte
+//! vector add, and finding the median bin is one vector compare and a count
+//! of the bins at or below the median's rank: no search loop. The window
+//! histogram is the sum of `k` column histograms: its coarse level slides along
+//! the row by adding the entering column and subtracting the leaving one. Only
+//! the fine segment the median falls in is kept: it slides along with the
+//! coarse level while the median stays in its coarse bin, and is summed
+//! afresh from the k columns when the median moves to another. (Parking the
+//! other segments to catch them up later, as Perreault and Hébert do,
+//! measured the same: 112 instructions per pixel at k = 11, 150 at k = 63.)
+//! Column counts never exceed k ≤ 255, so column histograms are bytes; window
+//! counts are bytes too up to k = 15 (one vector op per update: 98 x86-64
+//! instructions per pixel at k = 15 against 128 at k = 17 with `u16` counts)
+//! and `u16` above. On x86-64 the window counts are SSE2 vectors (`sse2.rs`),
+//! and the `u16` ones one AVX2 vector in the median's AVX2 build (`avx2.rs`).
+//!
+//! The frame is processed in vertical strips of [`STRIP`] output columns, so
+//! scratch does not grow with the frame width and a strip's column histograms
+//! (272 bytes each, `k − 1` extra columns for the borders: 43 KB at k = 63) fit
+//! in a 48 KB L1 cache; against one strip per frame the measured times were
+//! within this machine's noise. A strip's border columns are read from the
+//! padded copies of the leaving and entering rows, which also makes the
+//! replicate border free inside the loops.
+
+use super::{pad, sse2};
+use crate::{FrameMut, FrameRef};
+
+/// Window counts for k ≤ 15, where a sum over k + 1 columns stays below 256.
+type Narrow = sse2::Bytes;
+
+const SEG: usize = 16;
+const COARSE: usize = 256 / SEG;
+/// 16-byte chunks per column: the coarse level, then the 16 fine segments.
+const CHUNKS: usize = 1 + COARSE;
+/// Output columns per strip.
+const STRIP: usize = 96;
+
+/// One column's cumulative counts over 16 bins (coarse, or one fine segment).
+pub(super) type Bins = [u8; SEG];
+/// A column's histogram: `[0]` is the coarse level, `[1 + c]` fine segment `c`.
+type Column = [Bins; CHUNKS];
+
+/// `STEP[b]` adds one pixel in bin `b` to cumulative counts: 1 from `b` on.
+const STEP: [Bins; SEG] = {
+    let mut t = [[0u8; SEG]; SEG];
+    let mut b = 0;
+    while b < SEG {
+        let mut i = b;
+        while i < SEG {
+            t[b][i] = 1;
+            i += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// Columns a strip keeps histograms for: its output columns and `k − 1` more.
+const fn strip_columns(width: usize, k: usize) -> usize {
+    let out = if width < STRIP { width } else { STRIP };
+    out + k - 1
+}
+
+/// Bytes of scratch for a frame `width` pixels wide at window `k`.
+pub(in crate::median) const fn scratch_len(width: usize, k: usize) -> usize {
+    let n = strip_columns(width, k);
+    n * CHUNKS * SEG + 2 * n
+}
+
+/// Median for odd `k` ≥ 3 (used from 11), `W` the window counts above k = 15;
+/// per pixel about 97 x86-64 instructions up to k = 15, 128 at k = 17 and 151
+/// at k = 63, or 85, 97 and 114 in the AVX2 build (counted with `qemu-x86_64`).
+#[inline(always)]
+pub(in crate::median) fn median<W: Counts>(
+    src: &FrameRef<'_>,
+    dst: &mut FrameMut<'_>,
+    k: usize,
+    scratch: &mut [u8],
+) {
+    let w = src.width();
+    let n = strip_columns(w, k);
+    let (hist, lines) = scratch[..scratch_len(w, k)].split_at_mut(n * CHUNKS * SEG);
+    let (bins, _) = hist.as_chunks_mut::<SEG>();
+    let (cols, _) = bins.as_chunks_mut::<CHUNKS>();
+    let mut x0 = 0;
+    while x0 < w {
+        let x1 = (x0 + STRIP).min(w);
+        strip::<W>(src, dst, k / 2, x0, &mut cols[..x1 - x0 + k - 1], lines);
+        x0 = x1;
+    }
+}
+
+/// Writes the median of output columns `x0..` of every row, as many as the
+/// column histograms `cols` (from column `x0 − r`) cover; `lines` holds two
+/// padded rows of `cols.len()` bytes.
+#[inline(always)]
+fn strip<W: Counts>(
+    src: &FrameRef<'_>,
+    dst: &mut FrameMut<'_>,
+    r: usize,
+    x0: usize,
+    cols: &mut [Column],
+    lines: &mut [u8],
+) {
+    let n = cols.len();
+    let x1 = x0 + n - 2 * r;
+    let (leaving, entering) = lines[..2 * n].split_at_mut(n);
+    let start = x0 as isize - r as isize;
+    let ri = r as isize;
+    cols.fill([[0; SEG]; CHUNKS]);
+    for dy in -ri..=ri {
+        pad(src.row_clamped(dy), start, entering);
+        for (col, &v) in cols.iter_mut().zip(entering.iter()) {
+            insert(col, v);
+        }
+    }
+    // The median is the smallest value with more than `half` pixels at or below it.
+    let k = 2 * r + 1;
+    let half = (k * k / 2) as u16;
+    for y in 0..src.height() {
+        let yi = y as isize;
+        if y > 0 {
+            pad(src.row_clamped(yi - ri - 1), start, leaving);
+            pad(src.row_clamped(yi + ri), start, entering);
+            for ((col, &o), &i) in cols.iter_mut().zip(leaving.iter()).zip(entering.iter()) {
+                replace(col, o, i);
+            }
+        }
+        let out = &mut dst.row_mut(y)[x0..x1];
+        // A window sum covers at most k + 1 columns of at most k each.
+        if k * (k + 1) <= u8::MAX as usize {
+            row::<Narrow>(cols, r, half, out);
+        } else {
+            row::<W>(cols, r, half, out);
+        }
+    }
+}
+
+/// Writes one row's medians into `out` from the column histograms `cols`
+/// (`out.len() + 2 r` of them, the first centred `r` columns left of `out[0]`).
+#[inline(always)]
+fn row<C: Counts>(cols: &[Column], r: usize, half: u16, out: &mut [u8]) {
+    let k = 2 * r + 1;
+    let mut window_coarse = C::zero();
+    // The window's fine segment of coarse bin `active`: it slides along with
+    // the coarse counts while the median stays in that bin, and is summed
+    // afresh from its k columns when the median moves to another.
+    let mut active = COARSE;
+    let mut seg = C::zero();
+    for col in &cols[..k - 1] {
+        window_coarse.add(&col[0]);
+    }
+    let entering = &cols[k - 1..];
+    for (j, (px, enter)) in out.iter_mut().zip(entering).enumerate() {
+        window_coarse.add(&enter[0]);
+        let leave = j.checked_sub(1).and_then(|l| cols.get(l));
+        if let Some(leave) = leave {
+            window_coarse.sub(&leave[0]);
+        }
+        let c = window_coarse.rank(half);
+        let below = if c == 0 { 0 } else { window_coarse.at(c - 1) };
+        if c == active {
+            seg.add(&enter[1 + c]);
+            if let Some(leave) = leave {
+                seg.sub(&leave[1 + c]);
+            }
+        } else {
+            seg = C::zero();
+            for col in cols.get(j..j + k).unwrap_or(&[]) {
+                seg.add(&col[1 + c]);
+            }
+            active = c;
+        }
+        *px = (c * SEG + seg.rank(half - below)) as u8;
+    }
+}
+
+/// Adds value `v` to a column's histograms.
+#[inline(always)]
+fn insert(col: &mut Column, v: u8) {
+    let (c, f) = ((v >> 4) as usize, (v & 15) as usize);
+    for (b, s) in col[0].iter_mut().zip(&STEP[c]) {
+        *b += s;
+    }
+    for (b, s) in col[1 + c].iter_mut().zip(&STEP[f]) {
+        *b += s;
+    }
+}
+
+/// Replaces value `o` by value `i` in a column's histograms; the coarse level
+/// takes both in one vector op.
+#[inline(always)]
+fn replace(col: &mut Column, o: u8, i: u8) {
+    let (co, fo) = ((o >> 4) as usize, (o & 15) as usize);
+    let (ci, fi) = ((i >> 4) as usize, (i & 15) as usize);
+    for ((b, s), t) in col[0].iter_mut().zip(&STEP[ci]).zip(&STEP[co]) {
+        // `s - t` is −1, 0 or 1 and the count stays in range: wrapping is exact.
+        *b = b.wrapping_add(s.wrapping_sub(*t));
+    }
+    for (b, s) in col[1 + co].iter_mut().zip(&STEP[fo]) {
+        *b -= s;
+    }
+    for (b, s) in col[1 + ci].iter_mut().zip(&STEP[fi]) {
+        *b += s;
+    }
+}
+
+/// A window's cumulative counts over 16 bins (entry `i` counts bins `0..=i`).
+pub(in crate::median) trait Counts: Copy {
+    /// No pixels.
+    fn zero() -> Self;
+    /// Adds a column's cumulative counts.
+    fn add(&mut self, col: &Bins);
+    /// Subtracts a column's cumulative counts.
+    fn sub(&mut self, col: &Bins);
+    /// The cumulative count of `bin`.
+    fn at(&self, bin: usize) -> u16;
+    /// The first bin whose cumulative count exceeds `limit` (bin 15 if none does).
+    fn rank(&self, limit: u16) -> usize;
+}
