@@ -105,18 +105,24 @@ pub fn to_gray(src: &PackedFrame<'_>, dst: &mut FrameMut<'_>) -> Result<(), Erro
         let d = dst.row_mut(y);
         match src.format {
             PixelFormat::Gray8 => d.copy_from_slice(s),
+            // Pixels as arrays, not `chunks_exact`: with chunks, fat LTO left
+            // the last 32 pixels of a 640-pixel row to a scalar loop in the
+            // ARMv7 + NEON robot binary (2.6 against 2.3 instructions per pixel).
             PixelFormat::Rgb24 => {
-                for (o, p) in d.iter_mut().zip(s.chunks_exact(3)) {
+                let (px, _) = s.as_chunks::<3>();
+                for (o, p) in d.iter_mut().zip(px) {
                     *o = luma(p[0], p[1], p[2]);
                 }
             }
             PixelFormat::Bgr24 => {
-                for (o, p) in d.iter_mut().zip(s.chunks_exact(3)) {
+                let (px, _) = s.as_chunks::<3>();
+                for (o, p) in d.iter_mut().zip(px) {
                     *o = luma(p[2], p[1], p[0]);
                 }
             }
             PixelFormat::Rgba32 => {
-                for (o, p) in d.iter_mut().zip(s.chunks_exact(4)) {
+                let (px, _) = s.as_chunks::<4>();
+                for (o, p) in d.iter_mut().zip(px) {
                     *o = luma(p[0], p[1], p[2]);
                 }
             }

@@ -6,10 +6,14 @@
 //!
 //! * `vector.rs` (x86-64): cumulative counts in SSE2 (or AVX2) registers, the
 //!   median's coarse bin found with one compare per pixel;
-//! * `scalar.rs` (32-bit ARM, with or without NEON, and Cortex-M): the median's
+//! * `tracked.rs` (32-bit ARM, with or without NEON, and Cortex-M): the median's
 //!   coarse bin tracked from pixel to pixel, SWAR on 32-bit words. On ARM it
 //!   beats the vectorised build even with NEON (ARMv7 + NEON, k = 11: 124
-//!   against 432 instructions per pixel, `qemu-arm -cpu cortex-a7`).
+//!   against 432 instructions per pixel, `qemu-arm -cpu cortex-a7`). Not on
+//!   x86-64: with the fine counts in one SSE2 register it ran fewer
+//!   instructions from k = 17 (114 against 132 at k = 31, qemu64) but took
+//!   2.4 times as long at every k on this machine (the data-dependent
+//!   branches of its column updates and searches).
 //!
 //! Both process the frame in vertical strips, so scratch does not grow with
 //! the frame width, and read a strip's border columns from padded copies of
@@ -18,10 +22,10 @@
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
-#[cfg(not(target_arch = "x86_64"))]
-mod scalar;
 #[cfg(target_arch = "x86_64")]
 mod sse2;
+#[cfg(not(target_arch = "x86_64"))]
+mod tracked;
 #[cfg(target_arch = "x86_64")]
 mod vector;
 
@@ -43,12 +47,12 @@ impl<W: vector::Counts> Build for W {
 }
 
 /// The build outside the median's AVX2 build: SSE2 on x86-64 (its `u16`
-/// window counts), scalar elsewhere.
+/// window counts), tracked elsewhere.
 #[cfg(target_arch = "x86_64")]
 pub(super) type Baseline = sse2::Words;
 /// The build outside the median's AVX2 build.
 #[cfg(not(target_arch = "x86_64"))]
-pub(super) type Baseline = scalar::Scalar;
+pub(super) type Baseline = tracked::Tracked;
 /// The build in the median's AVX2 build: `u16` window counts in one AVX2 register.
 #[cfg(target_arch = "x86_64")]
 pub(super) type Avx2 = avx2::Words;
@@ -58,7 +62,7 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     #[cfg(target_arch = "x86_64")]
     return vector::scratch_len(width, k);
     #[cfg(not(target_arch = "x86_64"))]
-    return scalar::scratch_len(width, k);
+    return tracked::scratch_len(width, k);
 }
 
 /// Fills `line` with `row[start..]`, indices clamped into the row (replicate border).

@@ -19,7 +19,10 @@
 //! the pixels at k = 11, 0.7 % at k = 31) are the fine counts of the new bin
 //! summed from the window's columns. 32 bins of 8 took 130 ARMv5TE
 //! instructions per pixel at k = 11 and 158 at k = 31, against 142 and 183
-//! for 16 bins of 16 and 153 and 161 for 64 of 4.
+//! for 16 bins of 16 and 153 and 161 for 64 of 4. These are instruction
+//! counts (`qemu-arm`): on a core that predicts branches and pays for a miss
+//! (Cortex-A7) its data-dependent branches cost more than they count, as on
+//! x86-64, where it lost to the vector build in time (see `histogram.rs`).
 
 use super::pad;
 use crate::{FrameMut, FrameRef};
@@ -73,9 +76,9 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
 }
 
 /// The histogram median with the coarse bin tracked (this module).
-pub(in crate::median) struct Scalar;
+pub(in crate::median) struct Tracked;
 
-impl super::Build for Scalar {
+impl super::Build for Tracked {
     fn median(src: &FrameRef<'_>, dst: &mut FrameMut<'_>, k: usize, scratch: &mut [u8]) {
         median(src, dst, k, scratch);
     }
@@ -294,7 +297,7 @@ impl<S: Seg> Median<S> {
     }
 }
 
-/// The window's 8 fine counts of one coarse bin, in 32-bit words.
+/// The window's 8 fine counts of one coarse bin.
 trait Seg: Copy {
     /// The fine counts of coarse bin `c` summed over `cols`.
     fn sum(cols: &[Column], c: usize) -> Self {
