@@ -8,8 +8,8 @@
 //! (and 432 with NEON, where LLVM's vectorised loops did not pay). Here a
 //! column keeps, for each of 32 coarse bins of 8 values, a [`Cell`]: how
 //! many of its pixels lie below the bin, and the bin's 8 fine counts, four
-//! to a 32-bit word. A column update is a run of steps over the cells between the leaving and the
-//! entering pixel's coarse bins and two word adds. The row keeps the median's
+//! to a 32-bit word. A column update is a run of steps over the cells
+//! between the leaving and the entering pixel's coarse bins and two word adds. The row keeps the median's
 //! coarse bin `c`, the window's count below it and the window's fine counts of
 //! bin `c`. Per pixel it reads one cell of the entering column and one of the
 //! leaving column: the count below moves by their difference, the fine counts
