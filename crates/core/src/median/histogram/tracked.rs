@@ -6,20 +6,20 @@
 //! subtracts and a search per pixel, and the cumulative column updates are 48
 //! byte adds: about 800 ARMv5TE instructions per pixel in the release build
 //! (and 432 with NEON, where LLVM's vectorised loops did not pay). Here a
-//! column keeps, for each of 32 coarse bins of 8 values, a [`Cell`]: how
-//! many of its pixels lie below the bin, and the bin's 8 fine counts, four
-//! to a 32-bit word. A column update is a run of steps over the cells
-//! between the leaving and the entering pixel's coarse bins and two word adds. The row keeps the median's
-//! coarse bin `c`, the window's count below it and the window's fine counts of
-//! bin `c`. Per pixel it reads one cell of the entering column and one of the
-//! leaving column: the count below moves by their difference, the fine counts
-//! by two word adds and subtracts (SWAR: every lane ends in range, so the
-//! carries between lanes cancel), and a scan of the fine counts finds the
-//! median. Only when the median leaves bin `c` (on the bench scene at 9 % of
-//! the pixels at k = 11, 0.7 % at k = 31) are the fine counts of the new bin
-//! summed from the window's columns. 32 bins of 8 took 130 ARMv5TE
-//! instructions per pixel at k = 11 and 158 at k = 31, against 142 and 183
-//! for 16 bins of 16 and 153 and 161 for 64 of 4. These are instruction
+//! column keeps, for each of 32 coarse bins of 8 values, a [`Cell`]: how many
+//! of its pixels lie below the bin, and the bin's 8 fine counts, four to a
+//! 32-bit word. A column update is a run of steps over the cells between the
+//! leaving and the entering pixel's coarse bins and two word adds. The row
+//! keeps the median's coarse bin `c`, the window's count below it and the
+//! window's fine counts of bin `c`. Per pixel it reads one cell of the entering
+//! column and one of the leaving column: the count below moves by their
+//! difference, the fine counts by two word adds and subtracts (SWAR: every lane
+//! ends in range, so the carries between lanes cancel), and a scan of the fine
+//! counts finds the median. Only when the median leaves bin `c` (on the bench
+//! scene at 9 % of the pixels at k = 11, 0.7 % at k = 31) are the fine counts
+//! of the new bin summed from the window's columns. 32 bins of 8 took 130
+//! ARMv5TE instructions per pixel at k = 11 and 158 at k = 31, against 142 and
+//! 183 for 16 bins of 16 and 153 and 161 for 64 of 4. These are instruction
 //! counts (`qemu-arm`): on a core that predicts branches and pays for a miss
 //! (Cortex-A7) its data-dependent branches cost more than they count, as on
 //! x86-64, where it lost to the vector build in time (see `histogram.rs`).
