@@ -175,10 +175,13 @@ fn a_thousand_frames_of_the_loop_allocate_nothing() {
         },
     )
     .unwrap();
-    // The counter does count.
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    // The counter does count. Counted in this thread only: the fail-safe's
+    // watchdog, just spawned, may still be allocating as it starts.
+    COUNTED.with(|c| c.set(true));
+    let before = IN_COUNTED_THREADS.load(Ordering::SeqCst);
     std::hint::black_box(Vec::<u8>::with_capacity(1));
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 1);
+    assert_eq!(IN_COUNTED_THREADS.load(Ordering::SeqCst) - before, 1);
+    COUNTED.with(|c| c.set(false));
     for _ in 0..50 {
         assert!(matches!(robot.step().unwrap(), Step::Frame(_)));
     }
