@@ -7,7 +7,9 @@
 //!
 //! * k = 1 copies;
 //! * k = 3: a pruned selection network on 16 pixels at a time (`network.rs`),
-//!   the window's columns sorted once per row and shared by neighbouring pixels;
+//!   the window's columns sorted once per row and shared by neighbouring
+//!   pixels; without vector min/max, the same one pixel at a time with the
+//!   sorted columns in registers (`scalar3.rs`);
 //! * k = 5, 7, 9 where the CPU has vector min/max (SSE2 or NEON): generated
 //!   merge networks (`network5.rs` …) that share the work of two neighbouring
 //!   windows on their common columns;
@@ -26,15 +28,16 @@ mod network;
 mod network5;
 mod network7;
 mod network9;
+mod scalar3;
 
 use crate::frame::same_size;
 use crate::{Error, FrameMut, FrameRef};
 
-/// Whether k = 5, 7 and 9 run their networks, which need vector min/max to
-/// beat the histogram: without them (ARMv7 without NEON, ARMv5TE, Cortex-M)
-/// the networks cost 222, 536 and 1 380 ARMv5TE instructions per pixel
-/// against the histogram's 154, 144 and 136 (`qemu-arm -cpu arm926` icount).
-/// `homing_neon` is set by `build.rs`.
+/// Whether k = 3 to 9 run their vector networks, which need vector min/max:
+/// without them (ARMv7 without NEON, ARMv5TE, Cortex-M) k = 3 is 48 ARMv5TE
+/// instructions per pixel one pixel at a time against the network's 67, and
+/// k = 5, 7 and 9 cost 222, 536 and 1 380 against the histogram's 154, 144 and
+/// 136 (`qemu-arm -cpu arm926` icount). `homing_neon` is set by `build.rs`.
 const NETWORKS: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
 /// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
@@ -56,7 +59,8 @@ pub fn check_kernel(k: usize) -> Result<(), Error> {
 pub const fn scratch_len(width: usize, k: usize) -> usize {
     match k {
         0..=2 => 0,
-        3 => network::scratch_len(width, k),
+        3 if NETWORKS => network::scratch_len(width, k),
+        3 => 0,
         5 | 7 | 9 if NETWORKS => network::scratch_len(width, k),
         _ => histogram::scratch_len(width, k),
     }
@@ -64,8 +68,9 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 
 /// Writes the k×k median of `src` into `dst` (same size), border replicate.
 ///
-/// Cost per pixel: about 18 byte min/max ops at k = 3, 59 at k = 5, 158 at
-/// k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with AVX2), then about
+/// Cost per pixel: about 18 byte min/max ops at k = 3 (16 without vectors),
+/// 59 at k = 5, 158 at k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with
+/// AVX2), then about
 /// 97 x86-64 instructions for k = 11 to 15, 128 at 17 and 151 at 63 (85, 97
 /// and 114 with AVX2).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
@@ -145,7 +150,8 @@ fn run<const L: usize, H: histogram::Build>(
                 dst.row_mut(y).copy_from_slice(src.row(y));
             }
         }
-        3 => network::median3::<L>(src, dst, scratch),
+        3 if NETWORKS => network::median3::<L>(src, dst, scratch),
+        3 => scalar3::median3(src, dst),
         5 if NETWORKS => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
         7 if NETWORKS => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
         9 if NETWORKS => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
