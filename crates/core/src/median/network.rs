@@ -55,13 +55,6 @@ fn vmax<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
     o
 }
 
-#[inline(always)]
-fn load<const L: usize>(row: &[u8], at: usize) -> [u8; L] {
-    let mut v = [0; L];
-    v.copy_from_slice(&row[at..at + L]);
-    v
-}
-
 /// Replicates the edge columns of a rank row into the `r` columns either side
 /// (bytes further right only feed output lanes past the frame, never stored).
 #[inline(always)]
@@ -69,26 +62,6 @@ fn pad(row: &mut [u8], width: usize, r: usize) {
     let (first, last) = (row[r], row[r + width - 1]);
     row[..r].fill(first);
     row[r + width..2 * r + width].fill(last);
-}
-
-/// Writes each tile of `L` output pixels of row `y`, computed by `tile(x0)`.
-#[inline(always)]
-fn store_row<const L: usize>(
-    dst: &mut FrameMut<'_>,
-    y: usize,
-    mut tile: impl FnMut(usize) -> [u8; L],
-) {
-    let out = dst.row_mut(y);
-    // Whole tiles as one fixed-size store each (a variable-length copy per
-    // tile would be a memmove call); only the last tile may be partial.
-    for (t, chunk) in out.chunks_mut(L).enumerate() {
-        let v = tile(t * L);
-        if let Ok(whole) = <&mut [u8; L]>::try_from(&mut *chunk) {
-            *whole = v;
-        } else {
-            chunk.copy_from_slice(&v[..chunk.len()]);
-        }
-    }
 }
 
 /// 3×3 median on `L` pixels at a time; about 12 min/max ops per pixel plus 6
@@ -124,13 +97,50 @@ pub(super) fn median3<const L: usize>(
         pad(lo, w, 1);
         pad(mid, w, 1);
         pad(hi, w, 1);
-        store_row::<L>(dst, y as usize, |x| {
-            let l = vmax(vmax(load(lo, x), load(lo, x + 1)), load(lo, x + 2));
-            let h = vmin(vmin(load(hi, x), load(hi, x + 1)), load(hi, x + 2));
-            let m = med3(load(mid, x), load(mid, x + 1), load(mid, x + 2));
-            med3(l, m, h)
-        });
+        // Tile t of the row is the median of rank-row tiles t at offsets 0,
+        // 1 and 2; a rank row holds w.div_ceil(L) tiles at each offset.
+        let n = w.div_ceil(L);
+        let ([l0, l1, l2], [m0, m1, m2], [h0, h1, h2]) =
+            (taps::<L>(lo, n), taps::<L>(mid, n), taps::<L>(hi, n));
+        let n = [l0, l1, l2, m0, m1, m2, h0, h1, h2]
+            .map(<[_]>::len)
+            .into_iter()
+            .fold(n, usize::min);
+        let ([l0, l1, l2], [m0, m1, m2], [h0, h1, h2]) = (
+            [&l0[..n], &l1[..n], &l2[..n]],
+            [&m0[..n], &m1[..n], &m2[..n]],
+            [&h0[..n], &h1[..n], &h2[..n]],
+        );
+        let taps = [[l0, l1, l2], [m0, m1, m2], [h0, h1, h2]];
+        let (whole, part) = dst.row_mut(y as usize).as_chunks_mut::<L>();
+        let full = whole.len().min(n);
+        for (t, out) in whole[..full].iter_mut().enumerate() {
+            *out = tile(&taps, t);
+        }
+        if !part.is_empty() && full < n {
+            let last = tile(&taps, full);
+            part.copy_from_slice(&last[..part.len()]);
+        }
     }
+}
+
+/// Tile `t` of the 3×3 median from the taps of the minima, medians and
+/// maxima rank rows.
+#[inline(always)]
+fn tile<const L: usize>(taps: &[[&[[u8; L]]; 3]; 3], t: usize) -> [u8; L] {
+    let [[l0, l1, l2], [m0, m1, m2], [h0, h1, h2]] = taps;
+    let l = vmax(vmax(l0[t], l1[t]), l2[t]);
+    let h = vmin(vmin(h0[t], h1[t]), h2[t]);
+    med3(l, med3(m0[t], m1[t], m2[t]), h)
+}
+
+/// The tiles of `L` bytes of `row` from offsets 0, 1 and 2, at most `n` each.
+#[inline(always)]
+fn taps<const L: usize>(row: &[u8], n: usize) -> [&[[u8; L]]; 3] {
+    core::array::from_fn(|i| {
+        let tiles = row.get(i..).unwrap_or_default().as_chunks::<L>().0;
+        &tiles[..n.min(tiles.len())]
+    })
 }
 
 #[inline(always)]
