@@ -112,14 +112,18 @@ pub(super) fn median3<const L: usize>(
             [&h0[..n], &h1[..n], &h2[..n]],
         );
         let taps = [[l0, l1, l2], [m0, m1, m2], [h0, h1, h2]];
-        let (whole, part) = dst.row_mut(y as usize).as_chunks_mut::<L>();
-        let full = whole.len().min(n);
-        for (t, out) in whole[..full].iter_mut().enumerate() {
-            *out = tile(&taps, t);
-        }
-        if !part.is_empty() && full < n {
-            let last = tile(&taps, full);
-            part.copy_from_slice(&last[..part.len()]);
+        // Whole tiles as one fixed-size store each, only the last may be
+        // partial. (With the two stores in one loop LLVM keeps the loop as it
+        // is; a loop of whole tiles alone it vectorised across 16 tiles, with
+        // SSE2, storing byte by byte: 15.6 instead of 3.8 instructions per
+        // pixel.)
+        for (t, chunk) in dst.row_mut(y as usize).chunks_mut(L).enumerate().take(n) {
+            let v = tile(&taps, t);
+            if let Ok(whole) = <&mut [u8; L]>::try_from(&mut *chunk) {
+                *whole = v;
+            } else {
+                chunk.copy_from_slice(&v[..chunk.len()]);
+            }
         }
     }
 }
