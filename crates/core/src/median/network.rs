@@ -117,7 +117,7 @@ pub(super) fn median3<const L: usize>(
         // is; a loop of whole tiles alone it vectorised across 16 tiles, with
         // SSE2, storing byte by byte: 15.6 instead of 3.8 instructions per
         // pixel.)
-        for (t, chunk) in dst.row_mut(y as usize).chunks_mut(L).enumerate().take(n) {
+        for (t, chunk) in (0..n).zip(dst.row_mut(y as usize).chunks_mut(L)) {
             let v = tile(&taps, t);
             if let Ok(whole) = <&mut [u8; L]>::try_from(&mut *chunk) {
                 *whole = v;
