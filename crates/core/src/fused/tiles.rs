@@ -9,6 +9,8 @@
 //! border replicates pixels, each at most `2r + 1` times along that axis, so
 //! such a tile's dark count is taken that many times over before comparing.
 
+mod count;
+
 use crate::{FrameRef, Rect};
 use core::ops::Range;
 
@@ -32,6 +34,8 @@ pub(super) struct Tiles<'s> {
     /// pixels of tile rows j - 1, j and j + 1 (row jj in slot (jj + 1) % 3),
     /// then those of each tile's 3×3 neighbourhood (tile i in slot i).
     counts: &'s mut [u32],
+    /// Dark pixels per column of the tile row being counted.
+    columns: &'s mut [u8],
     /// The last tile row counted.
     counted: isize,
 }
@@ -48,14 +52,22 @@ const fn side(r: usize) -> usize {
     }
 }
 
-/// `u32` counters the tiles of a `width`-pixel region need for radius `r`.
+/// `u32` counters the tiles of a `width`-pixel region need for radius `r`:
+/// four rows of tile counts and a tile row's column counts.
 pub(super) const fn needed(width: usize, r: usize) -> usize {
-    4 * (width.div_ceil(side(r)) + 2)
+    let side = side(r);
+    4 * (width.div_ceil(side) + 2) + column_words(width, side)
 }
 
-/// `u32` counters enough for any radius ([`needed`] is largest at side 3).
+/// `u32` words holding a byte per column of tile columns -1..=across.
+const fn column_words(width: usize, side: usize) -> usize {
+    ((width.div_ceil(side) + 2) * side).div_ceil(4)
+}
+
+/// `u32` counters enough for any radius: the tile counts are most at side 3,
+/// and a tile row's columns, `(across + 2) side`, are at most `width + 3 side`.
 pub(super) const fn scratch_len(width: usize) -> usize {
-    needed(width, 0)
+    4 * (width.div_ceil(3) + 2) + (width + 3 * side(crate::median::MAX_KERNEL / 2)).div_ceil(4)
 }
 
 impl<'s> Tiles<'s> {
@@ -73,6 +85,8 @@ impl<'s> Tiles<'s> {
         let side = side(r);
         let across = region.width.div_ceil(side);
         let (counts, rest) = scratch.split_at_mut(4 * (across + 2));
+        let (columns, rest) = rest.split_at_mut(column_words(region.width, side));
+        let columns = bytemuck::cast_slice_mut(columns);
         let down = region.height.div_ceil(side);
         // Tiles `0..n` whose windows stay off the frame's edges, of `side`
         // pixels from `start` on an axis `size` long (the last up to `end`).
@@ -99,6 +113,7 @@ impl<'s> Tiles<'s> {
             t,
             votes,
             counts,
+            columns,
             counted: -2,
         };
         (tiles, rest)
@@ -183,44 +198,14 @@ impl<'s> Tiles<'s> {
         let x = self.region.x;
         let lead = x.min(self.side);
         let end = (x + (self.across + 1) * self.side).min(fw);
-        let t = self.t;
-        let (first, tiles) = out.split_at_mut(1);
-        for y in y0 as usize..y1 as usize {
-            let (before, row) = src.row(y)[x - lead..end].split_at(lead);
-            first[0] += dark(before, t);
-            match self.side {
-                3 => count::<3>(tiles, row, t),
-                4 => count::<4>(tiles, row, t),
-                5 => count::<5>(tiles, row, t),
-                6 => count::<6>(tiles, row, t),
-                7 => count::<7>(tiles, row, t),
-                side => {
-                    for (g, chunk) in tiles.iter_mut().zip(row.chunks(side)) {
-                        *g += dark(chunk, t);
-                    }
-                }
-            }
+        // t = 256 − bright is 1 to 256.
+        let darkest = (self.t - 1) as u8;
+        let rows = (y0 as usize..y1 as usize).map(|y| &src.row(y)[x - lead..end]);
+        if count::BY_COLUMNS {
+            let columns = &mut self.columns[..end - (x - lead)];
+            count::by_columns(out, rows, lead, self.side, darkest, columns);
+        } else {
+            count::by_rows(out, rows, lead, self.side, darkest);
         }
-    }
-}
-
-/// Pixels of `px` below `t`.
-#[inline(always)]
-fn dark(px: &[u8], t: u32) -> u32 {
-    px.iter().map(|&v| u32::from((v as u32) < t)).sum()
-}
-
-/// Adds the pixels below `t` of each `N`-pixel chunk of `row` to `tiles`
-/// (the last chunk may be shorter).
-#[inline(always)]
-fn count<const N: usize>(tiles: &mut [u32], row: &[u8], t: u32) {
-    let chunks = row.chunks_exact(N);
-    let rest = chunks.remainder();
-    let whole = chunks.len();
-    for (g, chunk) in tiles.iter_mut().zip(chunks) {
-        *g += dark(chunk, t);
-    }
-    if let Some(g) = tiles.get_mut(whole) {
-        *g += dark(rest, t);
     }
 }
