@@ -112,18 +112,21 @@ pub(super) fn median3<const L: usize>(
             [&h0[..n], &h1[..n], &h2[..n]],
         );
         let taps = [[l0, l1, l2], [m0, m1, m2], [h0, h1, h2]];
-        // Whole tiles as one fixed-size store each, only the last may be
-        // partial. (With the two stores in one loop LLVM keeps the loop as it
-        // is; a loop of whole tiles alone it vectorised across 16 tiles, with
-        // SSE2, storing byte by byte: 15.6 instead of 3.8 instructions per
-        // pixel.)
-        for (t, chunk) in (0..n).zip(dst.row_mut(y as usize).chunks_mut(L)) {
+        // Whole tiles as one fixed-size store each, then the last one if it
+        // is partial. The checked store keeps LLVM from vectorising the loop
+        // across tiles (with SSE2 it did, storing byte by byte: 15.6
+        // instructions per pixel instead of 3.7).
+        let out = dst.row_mut(y as usize);
+        let whole = (w / L).min(n);
+        for t in 0..whole {
             let v = tile(&taps, t);
-            if let Ok(whole) = <&mut [u8; L]>::try_from(&mut *chunk) {
-                *whole = v;
-            } else {
-                chunk.copy_from_slice(&v[..chunk.len()]);
+            if let Some(o) = out.get_mut(t * L..t * L + L) {
+                o.copy_from_slice(&v);
             }
+        }
+        if let (Some(o), true) = (out.get_mut(whole * L..w), whole < n) {
+            let v = tile(&taps, whole);
+            o.copy_from_slice(&v[..o.len()]);
         }
     }
 }
