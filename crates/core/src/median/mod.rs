@@ -35,9 +35,10 @@ use crate::{Error, FrameMut, FrameRef};
 
 /// Whether k = 3 to 9 run their vector networks, which need vector min/max:
 /// without them (ARMv7 without NEON, ARMv5TE, Cortex-M) k = 3 is 48 ARMv5TE
-/// instructions per pixel one pixel at a time against the network's 67, and
-/// k = 5, 7 and 9 cost 222, 536 and 1 380 against the histogram's 154, 144 and
-/// 136 (`qemu-arm -cpu arm926` icount). `homing_neon` is set by `build.rs`.
+/// instructions per pixel one pixel at a time against the network's 67 (robot
+/// binary), and k = 5, 7 and 9 cost 222, 536 and 1 380 against the
+/// histogram's 154, 144 and 136 (`qemu-arm -cpu arm926` icount).
+/// `homing_neon` is set by `build.rs`.
 const NETWORKS: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
 /// Most pixels a vector of the k = 3 network holds: 32 with AVX2, else 16.
