@@ -157,10 +157,8 @@ where
     /// Finds the target in `gray`; `Ok(None)` when nothing beats the minimum count.
     ///
     /// Fails only when `gray` is larger than the detector's maximum or smaller
-    /// than the target. Uses the fused front end ([`fused::majority`]),
-    /// about 10 ops per pixel for any median size where tiles may vote bright
-    /// and 1 elsewhere, then [`crate::scan()`] over the window positions that meet a
-    /// bright pixel.
+    /// than the target. Uses the fused front end ([`fused::majority`]), then
+    /// [`crate::scan()`] over the window positions that meet a bright pixel.
     pub fn detect(&mut self, gray: &FrameRef<'_>) -> Result<Option<Detection>, Error> {
         let (w, h) = (gray.width(), gray.height());
         if w > self.max.0 || h > self.max.1 {

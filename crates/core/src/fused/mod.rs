@@ -3,35 +3,35 @@
 //! `255 - median(window) >= bright` holds exactly when the median is below
 //! `t = 256 - bright`, which holds exactly when more than half of the k×k
 //! window is below `t`. So the binary "bright" image is a majority vote over
-//! the thresholded input, computed from running column counts and a prefix sum
-//! along each row; the median itself is never formed. Tiles whose
-//! neighbourhood holds too few dark pixels for any vote to pass are written
-//! as 0 without being voted on ([`tiles`]): on a frame of background with
-//! one object, most of the frame.
+//! the thresholded input, computed from running column counts and their sums
+//! along each row ([`vote`]); the median itself is never formed. With byte
+//! vectors every pixel is voted up to k = 15, band by band, each band's 1s
+//! one box for the scan. For larger k, and every k > 1 without byte vectors,
+//! tiles whose neighbourhood holds too few dark pixels for any vote to pass
+//! are written as 0 without being voted on ([`tiles`]): on a frame of
+//! background with one object, most of the frame.
 
 mod tiles;
+mod vote;
 
 use crate::frame::same_size;
 use crate::median::{check_kernel, MAX_KERNEL};
 use crate::{Error, FrameMut, FrameRef, Rect};
 use tiles::Tiles;
+use vote::Vote;
 
 /// `u32` scratch [`majority`] needs for frames up to `width` pixels wide.
 pub const fn scratch_len(width: usize) -> usize {
-    dense_needed(width, MAX_KERNEL / 2) + tiles::scratch_len(width)
-}
-
-/// `u32` scratch the vote over `width` columns of radius `r` needs: the
-/// column counts (at most `width + 2r`) and their prefix sums.
-const fn dense_needed(width: usize, r: usize) -> usize {
-    2 * width + 4 * r + 1
+    vote::needed(width, MAX_KERNEL / 2) + tiles::scratch_len(width)
 }
 
 /// Writes 1 where `255 - median_k(src) >= bright`, else 0, into `dst` (same size).
 ///
-/// Border replicate, as [`crate::median()`]. Cost per pixel: about 1 op to
-/// count the dark pixels of each tile, and about 6 integer ops whatever `k`
-/// where a tile may vote bright. `sums` must hold [`scratch_len`]`(width)` values.
+/// Border replicate, as [`crate::median()`]. Cost per pixel, x86-64 release
+/// build on the bench scene: about 2 instructions up to k = 15 (AVX2; 3.4
+/// to 4.5 with SSE2); about 5 above, the tiles costing about 1 and the vote
+/// run only where a tile may vote bright. `sums` must hold
+/// [`scratch_len`]`(width)` values.
 pub fn majority(
     src: &FrameRef<'_>,
     dst: &mut FrameMut<'_>,
@@ -84,8 +84,8 @@ pub(crate) fn majority_lit(
     check_kernel(k)?;
     let area = src.region(region)?;
     same_size(&area, dst)?;
-    let (w, h, r) = (region.width, region.height, k / 2);
-    let needed = tiles::needed(w, r) + dense_needed(w, r);
+    let (w, r) = (region.width, k / 2);
+    let needed = tiles::needed(w, r) + vote::needed(w, r);
     if sums.len() < needed {
         return Err(Error::ScratchTooSmall {
             needed,
@@ -97,16 +97,60 @@ pub(crate) fn majority_lit(
         t: 256 - bright as u32,
         votes: (k * k).div_ceil(2) as u32,
     };
+    #[cfg(target_arch = "x86_64")]
+    if crate::median::has_avx2() {
+        #[allow(
+            unsafe_code,
+            reason = "enters the fused detection's AVX2 build once CPUID reported AVX2: \
+                      twice the pixels per instruction in its row loops"
+        )]
+        // SAFETY: `lit_avx2` only needs AVX2, which CPUID just reported.
+        return Ok(unsafe { lit_avx2(&vote, src, region, dst, sums) });
+    }
+    Ok(lit(&vote, src, region, dst, sums))
+}
+
+/// [`lit`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lit_avx2(
+    vote: &Vote,
+    src: &FrameRef<'_>,
+    region: Rect,
+    dst: &mut FrameMut<'_>,
+    sums: &mut [u32],
+) -> Lit {
+    lit(vote, src, region, dst, sums)
+}
+
+/// The body of [`majority_lit`] once its arguments are checked, inlined
+/// into each instruction set's build.
+#[inline(always)]
+fn lit(
+    vote: &Vote,
+    src: &FrameRef<'_>,
+    region: Rect,
+    dst: &mut FrameMut<'_>,
+    sums: &mut [u32],
+) -> Lit {
+    let (w, h, k) = (region.width, region.height, vote.k);
+    let r = k / 2;
     let mut lit = Lit::default();
     if k < MIN_TILED {
-        // Every pixel voted, so finding the 1s would cost a tenth more here.
-        vote.rows::<false>(src, region, dst, (0, 0), sums, false);
-        lit.add(Rect {
-            x: 0,
-            y: 0,
-            ..region
-        });
-        return Ok(lit);
+        // Band by band, each band's 1s a box: the scan then skips what
+        // lies between objects in different bands.
+        for (i, y0) in (0..h).step_by(DENSE_BAND).enumerate() {
+            let band = Rect {
+                x: region.x,
+                y: region.y + y0,
+                width: w,
+                height: DENSE_BAND.min(h - y0),
+            };
+            if let Some(ones) = vote.rows::<true>(src, band, dst, (0, y0), sums, i > 0) {
+                lit.add(ones);
+            }
+        }
+        return lit;
     }
     let (mut tiles, sums) = Tiles::new(src, region, r, vote.t, vote.votes, sums);
     let side = tiles.side;
@@ -149,7 +193,8 @@ pub(crate) fn majority_lit(
         for y in y0..y1 {
             dst.row_mut(y).fill(0);
         }
-        tiles.runs(j, |start, end| {
+        let mut from = 0;
+        while let Some((start, end)) = tiles.next_run(j, from) {
             let (x0, x1) = (start * side, (end * side).min(w));
             let run = Rect {
                 x: region.x + x0,
@@ -159,136 +204,25 @@ pub(crate) fn majority_lit(
             if let Some(ones) = vote.rows::<true>(src, run, dst, (x0, y0), sums, false) {
                 lit.add(ones);
             }
-        });
+            from = end;
+        }
     }
-    Ok(lit)
+    lit
 }
 
 /// Most bands voted whole in a row before the tiles are counted again.
 const MAX_SKIP: usize = 16;
 
-/// The smallest median the tiles are tried for: at k = 3 a tile's
-/// neighbourhood is 36 pixels for a vote of 5, which noise alone passes.
-const MIN_TILED: usize = 5;
+/// The smallest median the tiles are tried for. With byte vectors, voting
+/// every pixel costs less up to k = 15 (x86-64 fused detection on the bench
+/// scene, release, this vote before its AVX2 build: k = 7 8.4 → 4.1
+/// instructions a pixel, k = 11 5.9 → 4.7, k = 15 5.3 → 5.2; at k = 17 5.4
+/// → 12.4, so not there). Without them, at k = 3 a tile's neighbourhood is
+/// 36 pixels for a vote of 5, which noise alone passes.
+const MIN_TILED: usize = if vote::VECTOR { 17 } else { 5 };
 
-/// One majority vote: window side `k`, dark below `t`, bright from `votes` dark.
-struct Vote {
-    k: usize,
-    t: u32,
-    votes: u32,
-}
-
-impl Vote {
-    /// Votes the pixels of `run` (frame coordinates) into `dst` with its
-    /// corner at `at`; `sums` holds [`dense_needed`]`(run.width, k / 2)`,
-    /// and with `carried` the column counts of the same columns for the row
-    /// above `run` (left there by the call that voted that row). Returns
-    /// the bounding box (in `dst`) of the 1s it wrote if `FIND`, else `None`.
-    fn rows<const FIND: bool>(
-        &self,
-        src: &FrameRef<'_>,
-        run: Rect,
-        dst: &mut FrameMut<'_>,
-        at: (usize, usize),
-        sums: &mut [u32],
-        carried: bool,
-    ) -> Option<Rect> {
-        let (w, fw, k) = (run.width, src.width(), self.k);
-        let r = k / 2;
-        // The padded columns run.x - r .. run.x + w + r: `lead` copies of
-        // frame column 0, the frame's columns c0..c1, `tail` copies of its last.
-        let lead = r.saturating_sub(run.x);
-        let c0 = run.x.saturating_sub(r);
-        let c1 = (run.x + w + r).min(fw);
-        let tail = (run.x + w + r).saturating_sub(fw);
-        let columns = c1 - c0;
-        let (column, rest) = sums.split_at_mut(columns);
-        let prefix = &mut rest[..w + 2 * r + 1];
-        let t = self.t;
-        let dark = |v: u8| u32::from((v as u32) < t);
-        let (ri, y0) = (r as isize, run.y as isize);
-        let mut ones = Ones::default();
-        if !carried {
-            column.fill(0);
-            for dy in -ri..=ri {
-                for (c, &v) in column.iter_mut().zip(&src.row_clamped(y0 + dy)[c0..c1]) {
-                    *c += dark(v);
-                }
-            }
-        }
-        for y in 0..run.height {
-            let yi = y0 + y as isize;
-            if y > 0 || carried {
-                let (out, inp) = (src.row_clamped(yi - ri - 1), src.row_clamped(yi + ri));
-                for ((c, &o), &i) in column.iter_mut().zip(&out[c0..c1]).zip(&inp[c0..c1]) {
-                    *c = *c + dark(i) - dark(o);
-                }
-            }
-            // prefix[i] = sum of the padded column counts before padded index i.
-            let (left, rest) = prefix[1..].split_at_mut(lead);
-            let (middle, right) = rest.split_at_mut(columns);
-            let mut acc = 0;
-            prefix_pad(left, column[0], &mut acc);
-            for (p, &c) in middle.iter_mut().zip(column.iter()) {
-                acc += c;
-                *p = acc;
-            }
-            prefix_pad(&mut right[..tail], column[columns - 1], &mut acc);
-            prefix[0] = 0;
-            let (lower, upper) = (&prefix[..w], &prefix[k..k + w]);
-            let out = &mut dst.row_mut(at.1 + y)[at.0..at.0 + w];
-            let mut any = 0;
-            for ((d, &hi), &lo) in out.iter_mut().zip(upper).zip(lower) {
-                *d = u8::from(hi - lo >= self.votes);
-                any |= *d;
-            }
-            if FIND && any != 0 {
-                ones.add_row(out, at.0, at.1 + y);
-            }
-        }
-        ones.rect()
-    }
-}
-
-/// Continues a running sum over `out.len()` copies of `c`.
-fn prefix_pad(out: &mut [u32], c: u32, acc: &mut u32) {
-    for p in out {
-        *acc += c;
-        *p = *acc;
-    }
-}
-
-/// The bounding box of the 1s seen so far, row by row.
-#[derive(Default)]
-struct Ones {
-    /// Columns `x0..=x1`, rows `y0..=y1`, once any 1 is seen.
-    seen: Option<(usize, usize, usize, usize)>,
-}
-
-impl Ones {
-    /// Takes in the 1s of `px`, which is row `y` from column `x` on.
-    fn add_row(&mut self, px: &[u8], x: usize, y: usize) {
-        let Some(a) = px.iter().position(|&v| v != 0) else {
-            return;
-        };
-        let b = px.iter().rposition(|&v| v != 0).unwrap_or(a);
-        let (a, b) = (x + a, x + b);
-        self.seen = Some(match self.seen {
-            None => (a, b, y, y),
-            Some((x0, x1, y0, _)) => (x0.min(a), x1.max(b), y0, y),
-        });
-    }
-
-    /// The box, `None` when no 1 was seen.
-    fn rect(&self) -> Option<Rect> {
-        self.seen.map(|(x0, x1, y0, y1)| Rect {
-            x: x0,
-            y: y0,
-            width: x1 + 1 - x0,
-            height: y1 + 1 - y0,
-        })
-    }
-}
+/// Rows of a band of the vote below [`MIN_TILED`] whose 1s make one box.
+const DENSE_BAND: usize = 16;
 
 /// Most boxes a [`Lit`] keeps apart.
 const BOXES: usize = 16;

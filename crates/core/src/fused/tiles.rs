@@ -123,6 +123,11 @@ impl<'s> Tiles<'s> {
     /// band before kept; bands come in increasing order, some skipped);
     /// returns how many of its tiles hold at least `votes` dark pixels
     /// around them (live whatever the border).
+    // Inlined into the fused detection's AVX2 build on x86-64 (its column
+    // counts then take 256-bit vectors); on ARM, inlined, it and the row
+    // count cost more (ARMv5TE fused detection k = 5 17.1 against 15.8
+    // instructions a pixel).
+    #[cfg_attr(target_arch = "x86_64", inline(always))]
     pub fn band(&mut self, src: &FrameRef<'_>, j: usize) -> usize {
         let j = j as isize;
         for jj in (self.counted + 1).max(j - 1)..=j + 1 {
@@ -146,34 +151,32 @@ impl<'s> Tiles<'s> {
         live
     }
 
-    /// Calls `f(start, end)` for each run of tiles `start..end` of band `j`
-    /// (after [`Tiles::band`]`(j)`) that may hold a bright vote.
+    /// The first run of tiles `start..end` of band `j` (after
+    /// [`Tiles::band`]`(j)`) from tile `from` on that may hold a bright vote.
     #[inline(always)]
-    pub fn runs(&self, j: usize, mut f: impl FnMut(usize, usize)) {
+    pub fn next_run(&self, j: usize, from: usize) -> Option<(usize, usize)> {
         let n = self.across + 2;
         let edge_row = !self.inner.1.contains(&j);
-        let mut start = None;
-        for (i, &dark) in self.counts[3 * n..3 * n + self.across].iter().enumerate() {
-            let live = dark >= self.votes
-                || (dark > 0
-                    && (edge_row || !self.inner.0.contains(&i))
-                    && self.replicated(dark, i, edge_row));
-            match (live, start) {
-                (true, None) => start = Some(i),
-                (false, Some(s)) => {
-                    f(s, i);
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            f(s, self.across);
-        }
+        let dark = self.counts.get(3 * n + from..3 * n + self.across)?;
+        let mut tiles = (from..).zip(dark);
+        let (start, _) = tiles.find(|&(i, &d)| self.live(d, i, edge_row))?;
+        let end = tiles.find(|&(i, &d)| !self.live(d, i, edge_row));
+        Some((start, end.map_or(self.across, |(i, _)| i)))
+    }
+
+    /// Whether tile column `i` of a band, `dark` pixels around it, may hold
+    /// a bright vote; `edge_row` when the band is on the frame's edge.
+    #[inline(always)]
+    fn live(&self, dark: u32, i: usize, edge_row: bool) -> bool {
+        dark >= self.votes
+            || (dark > 0
+                && (edge_row || !self.inner.0.contains(&i))
+                && self.replicated(dark, i, edge_row))
     }
 
     /// Whether `dark` pixels can pass the vote in tile column `i` of a band
     /// on the frame's edge (`edge_row`) or not, the border replicating them.
+    #[inline(always)]
     fn replicated(&self, dark: u32, i: usize, edge_row: bool) -> bool {
         let repeats = 2 * self.r as u64 + 1;
         let mx = if self.inner.0.contains(&i) {
@@ -187,6 +190,7 @@ impl<'s> Tiles<'s> {
 
     /// Counts the dark pixels of tile row `jj` (-1..=down), every tile column
     /// -1..=across, the frame cutting off what lies outside it.
+    #[cfg_attr(target_arch = "x86_64", inline(always))]
     fn count_row(&mut self, src: &FrameRef<'_>, jj: isize) {
         let n = self.across + 2;
         let slot = (jj + 1) as usize % 3;

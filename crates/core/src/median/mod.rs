@@ -112,6 +112,12 @@ pub fn median(
 #[cfg(target_arch = "x86_64")]
 cpufeatures::new!(avx2, "avx2");
 
+/// Whether this CPU runs AVX2 code (CPUID and the OS's saved register state).
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn has_avx2() -> bool {
+    avx2::get()
+}
+
 /// The vector instructions [`median`] uses on this CPU: `"AVX2"`, `"SSE2"`,
 /// `"NEON"` or `"scalar"`.
 pub fn instruction_set() -> &'static str {

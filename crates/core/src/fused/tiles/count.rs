@@ -16,6 +16,7 @@ pub(super) const BY_COLUMNS: bool = cfg!(any(target_feature = "sse2", homing_neo
 /// each of `rows`, and to `out[1 + i]` those of its `side` pixels from
 /// `lead + i side` (the last tile's may be fewer); `columns` holds a byte per
 /// pixel of a row, and `side` is at most 127.
+#[cfg_attr(target_arch = "x86_64", inline(always))]
 pub(super) fn by_columns<'a>(
     out: &mut [u32],
     rows: impl Iterator<Item = &'a [u8]>,
@@ -48,6 +49,7 @@ pub(super) fn by_columns<'a>(
 }
 
 /// The same counts as [`by_columns`], added to `out` row by row.
+#[cfg_attr(target_arch = "x86_64", inline(always))]
 pub(super) fn by_rows<'a>(
     out: &mut [u32],
     rows: impl Iterator<Item = &'a [u8]>,
