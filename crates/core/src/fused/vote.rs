@@ -57,8 +57,10 @@ impl Vote {
     /// with `carried` the column counts of the same columns for the row
     /// above `run` (left there by the call that voted that row). Returns
     /// the bounding box (in `dst`) of the 1s it wrote if `FIND`, else `None`.
-    /// Inlined into each instruction set's build of the fused detection.
-    #[inline(always)]
+    /// Inlined into the fused detection's AVX2 build on x86-64; out of line
+    /// elsewhere (inlined, the ARMv7 robot binary's tracked frame took 5.0
+    /// instructions a pixel against release's 4.7).
+    #[cfg_attr(target_arch = "x86_64", inline(always))]
     pub fn rows<const FIND: bool>(
         &self,
         src: &FrameRef<'_>,
