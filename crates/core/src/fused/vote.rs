@@ -10,7 +10,7 @@
 //!
 //! Against the vote before this one (column counts and prefix sums in
 //! `u32`, one pixel at a time), on the 640×480 bench scene's fused
-//! detection, x86-64 release build (`qemu-icount`, `-cpu max`): k = 5 9.8 →
+//! detection, x86-64 release build (`qemu-icount`, `-cpu max`): k = 5 9.4 →
 //! 2.2 instructions a pixel, k = 11 5.9 → 2.3, k = 21 5.6 → 5.3 (with the
 //! dense vote up to k = 15, see `MIN_TILED`). Tried and dropped: sums of 2,
 //! 4, 8 … counts in 16-bit lanes added up by the bits of k (k = 21 and 31:
