@@ -710,19 +710,29 @@ fn integrate<'a>(binary: &[u8], w: usize, h: usize, lit: &[Rect], out: &'a mut [
     out[..stride].fill(0);
     for y in 0..h {
         let (above, below) = out[y * stride..(y + 2) * stride].split_at_mut(stride);
-        if !lit.iter().any(|b| (b.y..b.y + b.height).contains(&y)) {
-            // A row of 0s adds nothing to the sums above it.
+        // The columns x0..x1 that the boxes holding row y cover: outside
+        // them the row is 0, so the sums copy the row above, plus the row's
+        // total right of them.
+        let (x0, x1) = lit
+            .iter()
+            .filter(|b| (b.y..b.y + b.height).contains(&y))
+            .fold((w, 0), |(x0, x1), b| (x0.min(b.x), x1.max(b.x + b.width)));
+        let x1 = x1.min(w);
+        if x0 >= x1 {
             below.copy_from_slice(above);
             continue;
         }
-        below[0] = 0;
+        below[..=x0].copy_from_slice(&above[..=x0]);
         let mut acc = 0u32;
-        for ((o, &a), &v) in below[1..]
+        for ((o, &a), &v) in below[x0 + 1..=x1]
             .iter_mut()
-            .zip(&above[1..])
-            .zip(&binary[y * w..(y + 1) * w])
+            .zip(&above[x0 + 1..=x1])
+            .zip(&binary[y * w + x0..y * w + x1])
         {
             acc += v as u32;
+            *o = a + acc;
+        }
+        for (o, &a) in below[x1 + 1..].iter_mut().zip(&above[x1 + 1..]) {
             *o = a + acc;
         }
     }
