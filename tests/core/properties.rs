@@ -291,6 +291,23 @@ proptest! {
         let region = region_of(img.width, img.height, f);
         check_search(&img, pad, &masks, region, k, bright, fill)?;
     }
+
+    #[test]
+    fn search_equals_reference_with_more_masks_than_a_chunk(
+        (img, pad) in images(24),
+        masks in proptest::collection::vec(images(6).prop_map(|(m, _)| m), 9..=18),
+        bright in any::<u8>(),
+        k in (0usize..=1).prop_map(|i| 2 * i + 1),
+        fill in 0u16..=1000,
+    ) {
+        // The search builds its masks' candidates eight at a time; a copy of
+        // the first mask in a later chunk ties with it everywhere, and the
+        // first must still win.
+        let mut masks = masks;
+        masks.push(masks[0].clone());
+        let all = Rect { x: 0, y: 0, width: img.width, height: img.height };
+        check_search(&img, pad, &masks, all, k, bright, fill)?;
+    }
 }
 
 proptest! {

@@ -613,10 +613,10 @@ fn climb(t: &Table<'_>, c: &Candidate<'_>, level: usize, p: Positions, top: &mut
 }
 
 /// Phase 2: the first position in raster order, and at it the first mask,
-/// whose count is `count` (the highest). Rows are taken in order (32 at a
-/// time skipped where no bound reaches `count`); in each, the squares whose
-/// bound for that row reaches `count` are looked into, and the scan stops at
-/// the first hit.
+/// whose count is `count` (the highest). The masks are taken [`CHUNK`] at a
+/// time, each chunk's candidates built once (built again for every row, as
+/// they were, they took half the searching frame's instructions), and each
+/// chunk looks only before the earliest hit of the chunks before it.
 fn earliest(
     t: &Table<'_>,
     masks: &dyn MaskList,
@@ -625,8 +625,41 @@ fn earliest(
     rh: usize,
     count: u32,
 ) -> Option<Best> {
-    let eligible = || candidates(masks, min, rw, rh).filter(move |(_, c)| c.min_count < count);
+    let mut best = None;
+    for first in (0..masks.len()).step_by(CHUNK) {
+        let chunk: [Option<Candidate<'_>>; CHUNK] = core::array::from_fn(|i| {
+            let m = first + i;
+            let c = (m < masks.len()).then(|| candidate(masks.mask(m), min, rw, rh));
+            c.flatten().filter(|c| c.min_count < count)
+        });
+        if let Some(b) = earliest_of(t, &chunk, first, count, best) {
+            best = Some(b);
+        }
+    }
+    best
+}
+
+/// Masks whose candidates [`earliest`] keeps at once.
+const CHUNK: usize = 8;
+
+/// [`earliest`] over the candidates `chunk` of masks `first..`, where a hit
+/// must come before `before` (a hit of an earlier mask) to win. Rows are
+/// taken in order (32 at a time skipped where no bound reaches `count`); in
+/// each, the squares whose bound for that row reaches `count` are looked
+/// into, and the scan stops at the first hit.
+fn earliest_of(
+    t: &Table<'_>,
+    chunk: &[Option<Candidate<'_>>],
+    first: usize,
+    count: u32,
+    before: Option<Best>,
+) -> Option<Best> {
+    let eligible = || {
+        let masks = chunk.iter().enumerate();
+        masks.filter_map(move |(i, c)| Some((first + i, c.as_ref()?)))
+    };
     let last_row = eligible().map(|(_, c)| c.last.1).max()?;
+    let last_row = before.map_or(last_row, |b| last_row.min(b.y));
     let band = LEVELS[0];
     for y0 in (0..=last_row).step_by(band) {
         let live = eligible().any(|(_, c)| {
@@ -639,13 +672,14 @@ fn earliest(
             continue;
         }
         for y in y0..(y0 + band).min(last_row + 1) {
-            let mut hit: Option<(usize, usize)> = None;
+            // In `before`'s row only columns left of it win: its mask is earlier.
+            let mut hit = before.filter(|b| b.y == y).map(|b| (b.x, b.mask));
             for (m, c) in eligible() {
                 if y > c.last.1 {
                     continue;
                 }
                 let end = hit.map_or(c.last.0 + 1, |(x, _)| x.min(c.last.0 + 1));
-                if let Some(x) = first_in_row(t, &c, 0, c.all().row(y), count, end) {
+                if let Some(x) = first_in_row(t, c, 0, c.all().row(y), count, end) {
                     hit = Some((x, m));
                 }
             }
