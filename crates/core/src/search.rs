@@ -189,6 +189,12 @@ impl Candidate<'_> {
         if self.solid {
             return boxed;
         }
+        self.strips_count(t, p).min(boxed)
+    }
+
+    /// The bright pixels of the strips widened to cover every position of `p`.
+    #[inline(always)]
+    fn strips_count(&self, t: &Table<'_>, p: Positions) -> u32 {
         let mut sum = 0;
         for r in &self.strips {
             if r.width > 0 {
@@ -200,7 +206,7 @@ impl Candidate<'_> {
                 );
             }
         }
-        sum.min(boxed)
+        sum
     }
 
     /// Pixels dark under the mask at every position of `p`: the dark pixels
@@ -222,7 +228,12 @@ impl Candidate<'_> {
     /// bound reaches it and the surely-dark pixels leave room for it.
     #[inline(always)]
     fn may_reach(&self, t: &Table<'_>, p: Positions, target: u32) -> bool {
-        target <= self.area && self.bound(t, p) >= target && self.misses(t, p) <= self.area - target
+        // [`Candidate::bound`] reaching `target`, the bounding box tried
+        // before the strips' sixteen rectangles.
+        target <= self.area
+            && self.density(t, p) >= target
+            && (self.solid || self.strips_count(t, p) >= target)
+            && self.misses(t, p) <= self.area - target
     }
 
     /// The bright pixels of the bounding boxes of all positions of `p`
