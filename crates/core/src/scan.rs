@@ -377,15 +377,30 @@ impl Default for Moments {
 impl Moments {
     /// Adds the pixels `>= bright` of `row[x0..x1]`, which is frame row `y`.
     fn add_run(&mut self, row: &[u8], bright: u8, x0: usize, x1: usize, y: usize) {
-        for (x, _) in row[x0..x1].iter().enumerate().filter(|(_, &v)| v >= bright) {
-            let x = x0 + x;
-            self.n += 1;
-            self.sx += x as u64;
-            self.sy += y as u64;
-            self.x_min = self.x_min.min(x);
-            self.x_max = self.x_max.max(x);
-            self.y_min = self.y_min.min(y);
-            self.y_max = self.y_max.max(y);
+        let px = &row[x0..x1];
+        let (Some(first), Some(last)) = (
+            px.iter().position(|&v| v >= bright),
+            px.iter().rposition(|&v| v >= bright),
+        ) else {
+            return;
+        };
+        // Count and column sum in 32 bits, which vectorises, over pieces
+        // short enough for the sum (2^16 columns: under 2^31).
+        for (j, piece) in px.chunks(1 << 16).enumerate() {
+            let (mut n, mut sx) = (0u32, 0u32);
+            for (i, &v) in piece.iter().enumerate() {
+                let lit = v >= bright;
+                n += u32::from(lit);
+                sx += if lit { i as u32 } else { 0 };
+            }
+            let (n, start) = (u64::from(n), (x0 + (j << 16)) as u64);
+            self.n += n;
+            self.sx += u64::from(sx) + n * start;
+            self.sy += n * y as u64;
         }
+        self.x_min = self.x_min.min(x0 + first);
+        self.x_max = self.x_max.max(x0 + last);
+        self.y_min = self.y_min.min(y);
+        self.y_max = self.y_max.max(y);
     }
 }
