@@ -674,10 +674,12 @@ fn earliest_of(
     let band = LEVELS[0];
     for y0 in (0..=last_row).step_by(band) {
         let live = eligible().any(|(_, c)| {
-            y0 <= c.last.1
-                && c.all()
-                    .split(band)
-                    .any(|q| q.y0 == y0 && c.bound(t, q) >= count)
+            let squares = Positions {
+                y0,
+                y1: (y0 + band - 1).min(c.last.1),
+                ..c.all()
+            };
+            y0 <= c.last.1 && squares.split(band).any(|q| c.bound(t, q) >= count)
         });
         if !live {
             continue;
@@ -721,14 +723,12 @@ fn first_in_row(
         return (p.x0 < end && c.count(t, p.x0, p.y0) == count).then_some(p.x0);
     };
     // Squares are aligned on the whole range, so split from a multiple of the side.
-    let aligned = Positions {
-        x0: p.x0 - p.x0 % side,
-        ..p
-    };
-    for q in aligned.split(side) {
+    let mut x0 = p.x0 - p.x0 % side;
+    while x0 <= p.x1 {
         let q = Positions {
-            x0: q.x0.max(p.x0),
-            ..q
+            x0: x0.max(p.x0),
+            x1: (x0 + side - 1).min(p.x1),
+            ..p
         };
         if q.x0 >= end {
             break;
@@ -738,6 +738,7 @@ fn first_in_row(
                 return Some(x);
             }
         }
+        x0 += side;
     }
     None
 }
