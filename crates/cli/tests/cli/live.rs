@@ -282,12 +282,15 @@ fn a_bad_serve_value_or_a_port_in_use_is_one_line() {
 /// The loop's frame rate with no viewer, a stalled one (connected, never
 /// reading), one and four reading; the stalled one must cost under 10 %.
 /// The rates are taken one after another in this one run, the loop going as
-/// fast as it can (`--fast`), each the median of five windows: five times a
+/// fast as it can (`--fast`), each the median of five windows: nine times a
 /// stalled viewer's rate against the mean of the rates without one just
-/// before and just after it, and the median of those five ratios must be at
+/// before and just after it, and the median of those nine ratios must be at
 /// least 0.9. (With the mean of two such ratios instead, one slow second of
 /// the machine failed CI: windows of 389 and 646 fps with the same stalled
-/// viewer, 524 to 669 without.) Timing on a loaded machine says little, so it
+/// viewer, 524 to 669 without; with the median of five, slow stretches
+/// failed it twice in one day, medians 0.785 and 0.752 with single ratios
+/// from 0.60 to 1.48 and rates from 384 to 759 fps without a viewer in the
+/// same run.) Timing on a loaded machine says little, so it
 /// runs when asked for, alone (`cargo test --workspace --test cli stalled --
 /// --ignored --test-threads 1`), as CI does.
 #[test]
@@ -332,7 +335,7 @@ fn a_stalled_viewer_does_not_slow_the_loop() {
     // Alternating, so that the machine's drift falls on both alike.
     let (mut before, us_none) = rate();
     let (mut none, mut stalled, mut ratios, mut us_stalled) = (vec![before], vec![], vec![], 0.0);
-    for _ in 0..5 {
+    for _ in 0..9 {
         let viewer = stall();
         let (with, us) = rate();
         drop(viewer);
@@ -343,7 +346,7 @@ fn a_stalled_viewer_does_not_slow_the_loop() {
         stalled.push(with);
     }
     ratios.sort_by(f64::total_cmp);
-    let ratio = ratios[2];
+    let ratio = ratios[ratios.len() / 2];
     let reading = |n: usize| {
         // Viewers that left are noticed at the server's next write to them.
         let deadline = Instant::now() + Duration::from_secs(5);
