@@ -8,7 +8,7 @@
 //! reuses it, so a loop over frames allocates nothing.
 //!
 //! ```
-//! use homing_core::{Config, Detector, FrameRef, Target};
+//! use homing_core::{Config, Detector, FrameRef, TargetRef};
 //!
 //! // A 64×48 bright frame with a dark 12×12 square whose top-left is (30, 20).
 //! let (w, h) = (64, 48);
@@ -18,7 +18,7 @@
 //! }
 //! let gray = FrameRef::packed(&pixels, w, h)?;
 //!
-//! let target = Target::<Vec<_>>::Box { width: 16, height: 16 };
+//! let target = TargetRef::Box { width: 16, height: 16 };
 //! let mut detector = Detector::new(
 //!     vec![0u8; Detector::binary_len(w, h)],
 //!     vec![0u32; Detector::sums_len(w)],

@@ -210,6 +210,16 @@ fn lit(
     lit
 }
 
+/// Adds 1 to `columns[x]` where `row[x]` is at most `darkest` (the vote's
+/// column counts, the tiles' dark counts). Its own function, so that LLVM
+/// knows the two do not overlap and vectorises it.
+#[inline(always)]
+fn add_dark(columns: &mut [u8], row: &[u8], darkest: u8) {
+    for (c, &v) in columns.iter_mut().zip(row) {
+        *c += u8::from(v <= darkest);
+    }
+}
+
 /// Most bands voted whole in a row before the tiles are counted again.
 const MAX_SKIP: usize = 16;
 

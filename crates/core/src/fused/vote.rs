@@ -11,11 +11,12 @@
 //! Against the vote before this one (column counts and prefix sums in
 //! `u32`, one pixel at a time), on the 640×480 bench scene's fused
 //! detection, x86-64 release build (`qemu-icount`, `-cpu max`): k = 5 9.4 →
-//! 2.2 instructions a pixel, k = 11 5.9 → 2.3, k = 21 5.6 → 5.3 (with the
+//! 2.2 instructions a pixel, k = 11 5.9 → 2.2, k = 21 5.6 → 5.0 (with the
 //! dense vote up to k = 15, see `MIN_TILED`). Tried and dropped: sums of 2,
 //! 4, 8 … counts in 16-bit lanes added up by the bits of k (k = 21 and 31:
 //! 7.2 and 7.8 against 5.6 and 6.3, and 1.3 times the time).
 
+use super::add_dark;
 use crate::{FrameMut, FrameRef, Rect};
 
 /// `u32` scratch a vote over `width` columns of radius `r` needs: a byte
@@ -90,7 +91,7 @@ impl Vote {
             let own = &mut column[lead..lead + c1 - c0];
             own.fill(0);
             for dy in -ri..=ri {
-                enter(own, &src.row_clamped(y0 + dy)[c0..c1], darkest);
+                add_dark(own, &src.row_clamped(y0 + dy)[c0..c1], darkest);
             }
         }
         for y in 0..run.height {
@@ -111,14 +112,6 @@ impl Vote {
             }
         }
         ones.rect()
-    }
-}
-
-/// Adds 1 to `column[x]` where `row[x]` is at most `darkest`.
-#[inline(always)]
-fn enter(column: &mut [u8], row: &[u8], darkest: u8) {
-    for (c, &v) in column.iter_mut().zip(row) {
-        *c = c.wrapping_add(u8::from(v <= darkest));
     }
 }
 

@@ -9,6 +9,8 @@
 //! (`qemu-icount`, release): x86-64 8.2 → 5.9 and ARMv7 + NEON 11.2 → 6.4
 //! instructions per pixel by columns; ARMv5TE 12.6 by rows, 15.3 by columns.
 
+use crate::fused::add_dark;
+
 /// Whether tile rows are counted column by column (see the module docs).
 pub(super) const BY_COLUMNS: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
@@ -75,15 +77,6 @@ pub(super) fn by_rows<'a>(
                 }
             }
         }
-    }
-}
-
-/// Adds 1 to `columns[x]` where `row[x]` is at most `darkest`. Its own
-/// function, so that LLVM knows the two do not overlap and vectorises it.
-#[inline(always)]
-fn add_dark(columns: &mut [u8], row: &[u8], darkest: u8) {
-    for (c, &v) in columns.iter_mut().zip(row) {
-        *c += u8::from(v <= darkest);
     }
 }
 
