@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""Generates the k x k median networks (k = 5, 7, 9) in crates/core/src/median/networkK.rs.
+"""Generates the k x k median networks (k = 5, 7, 9, 11) in crates/core/src/median/networkK.rs.
+
+k = 11 runs only in the median's AVX2 build (crates/core/src/median/mod.rs).
 
 The k x k window at column x is k sorted columns x..x+k-1. Two neighbouring
 windows (x and x+1) share the k-1 columns x+1..x+k-1; of their k(k-1) values
@@ -18,8 +20,9 @@ each pair is merged once.
 Each network is built from Batcher's odd-even merge with every comparator
 output that no wanted rank depends on removed. Each network is checked on all
 its 0-1 inputs (sorted where its inputs are sorted; the 0-1 principle: a
-min/max network right for those is right for all values), and the composition
-on all 0-1 inputs with sorted columns for k = 5 and on random ones for k = 7, 9.
+min/max network right for those is right for all values; `shared` bit-parallel,
+6.4 million cases at k = 11), and the composition on all 0-1 inputs with
+sorted columns for k = 5 and on random ones for k = 7, 9 and 11.
 
 They are emitted as three loops over whole rows: `sort`, `pair`, and
 `medians` (shared and both selects), each taking one argument per row so that
@@ -163,14 +166,52 @@ def check_parts(k, nets):
     for a, b in itertools.product(col, repeat=2):
         assert run(merge, bind("a", a) | bind("b", b)) == sorted(a + b)
         cases += 1
-    m = k * k // 2
-    for lists in itertools.product(zero_one(2 * k), repeat=(k - 1) // 2):
-        assert run(middle, bind_pairs(lists)) == sorted(v for lst in lists for v in lst)[m - k : m + 1]
-        cases += 1
+    cases += check_shared(k, middle)
     for s, c in itertools.product(zero_one(k + 1), col):
         assert run(choose, bind("s", s) | bind("c", c)) == [sorted(s + c)[k]]
         cases += 1
     return cases
+
+
+def check_shared(k, middle):
+    """`shared` on all its 0-1 inputs (every sorted 0-1 list for each merged
+    pair: 23^5 = 6 436 343 cases at k = 11), evaluated bit-parallel: a case is
+    one byte of a Python int, so min is `&` and max is `|` on all cases at
+    once. One batch per number of ones in pair 0, whose bytes are then all 0
+    or all 1; returns the number of cases."""
+    ops, out = middle
+    lists, length = (k - 1) // 2, 2 * k
+    total, m = lists * length, k * k // 2
+    # Case c of a batch has v_j ones in pair j >= 1, c = sum of v_j (length + 1)^(j - 1).
+    n = (length + 1) ** (lists - 1)
+    ones_below = bytes(sum(v) for v in itertools.product(range(length + 1), repeat=lists - 1))
+    last = {}
+    for i, (_, _, a, b) in enumerate(ops):
+        last[a] = last[b] = i
+
+    def batch(mask):
+        return int.from_bytes(bytes(mask), "little")
+
+    pattern = {}
+    for j in range(1, lists):
+        w = (length + 1) ** (j - 1)
+        for i in range(length):
+            block = b"".join((b"\x01" if v >= length - i else b"\x00") * w for v in range(length + 1))
+            pattern[f"p{j}[{i}]"] = batch(block * (n // len(block)))
+    all_ones = batch(b"\x01" * n)
+    for v0 in range(length + 1):
+        env = dict(pattern)
+        env |= {f"p0[{i}]": all_ones if v0 >= length - i else 0 for i in range(length)}
+        for i, (name, kind, a, b) in enumerate(ops):
+            env[name] = env[a] & env[b] if kind == "min" else env[a] | env[b]
+            for v in (a, b):
+                if last[v] == i and v not in out and not v.startswith("p"):
+                    del env[v]
+        for q, o in enumerate(out, m - k):
+            # Sorted position q is 1 exactly when at least total - q values are.
+            want = bytes(int(x + v0 >= total - q) for x in range(256))
+            assert env[o] == batch(ones_below.translate(want)), (k, v0, q)
+    return (length + 1) ** lists
 
 
 def check_whole(k, nets, columns):
@@ -359,7 +400,7 @@ def emit(k, nets):
 def main():
     import random
 
-    for k in (5, 7, 9):
+    for k in (5, 7, 9, 11):
         nets = [sorter(k), pair(k), shared(k), select(k)]
         cases = check_parts(k, nets)
         col = zero_one(k)

@@ -40,7 +40,7 @@ proptest! {
         skew in 0usize..32,
     ) {
         let ks: Vec<usize> = (0..=(2 * img.width.max(img.height) + 3).min(255) / 2).map(|i| 2 * i + 1).collect();
-        for k in [1, 3, 5, 7, 9, ks[k_seed.index(ks.len())]] {
+        for k in [1, 3, 5, 7, 9, 11, ks[k_seed.index(ks.len())]] {
             let got = run(&img, pad, |s, d| {
                 // Scratch at any alignment, holding junk.
                 let mut scratch = vec![0x5Au8; skew + homing_core::median::scratch_len(img.width, k)];

@@ -10,9 +10,10 @@
 //!   the window's columns sorted once per row and shared by neighbouring
 //!   pixels; without vector min/max, the same one pixel at a time with the
 //!   sorted columns in registers (`scalar3.rs`);
-//! * k = 5, 7, 9 where the CPU has vector min/max (SSE2 or NEON): generated
-//!   merge networks (`network5.rs` …) that share the work of two neighbouring
-//!   windows on their common columns;
+//! * k = 5, 7, 9 where the CPU has vector min/max (SSE2 or NEON), and k = 11
+//!   in the AVX2 build: generated merge networks (`network5.rs` …
+//!   `network11.rs`) that share the work of two neighbouring windows on their
+//!   common columns;
 //! * every other k: Perreault–Hébert constant-time median (`histogram.rs`),
 //!   with the counts in vector registers on x86-64 and tracked in 32-bit words
 //!   elsewhere.
@@ -25,6 +26,7 @@
 
 mod histogram;
 mod network;
+mod network11;
 mod network5;
 mod network7;
 mod network9;
@@ -42,7 +44,7 @@ use crate::{Error, FrameMut, FrameRef};
 const NETWORKS: bool = cfg!(any(target_feature = "sse2", homing_neon));
 
 /// Most pixels a vector of the networks holds (32 with AVX2, else 16): k = 3
-/// works in tiles of it, and k = 5 to 9 on rows a whole number of it long.
+/// works in tiles of it, and k = 5 to 11 on rows a whole number of it long.
 const MAX_LANES: usize = 32;
 
 /// Largest median window side supported.
@@ -64,6 +66,18 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
         3 if NETWORKS => network::scratch_len(width, k),
         3 => 0,
         5 | 7 | 9 if NETWORKS => network::scratch_len(width, k),
+        // The network in the AVX2 build, the histogram in the SSE2 one.
+        11 if cfg!(target_arch = "x86_64") => {
+            let (net, hist) = (
+                network::scratch_len(width, k),
+                histogram::scratch_len(width, k),
+            );
+            if net > hist {
+                net
+            } else {
+                hist
+            }
+        }
         _ => histogram::scratch_len(width, k),
     }
 }
@@ -72,8 +86,9 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 ///
 /// Cost per pixel: about 17 byte min/max ops at k = 3 (16 without vectors),
 /// 59 at k = 5, 158 at k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with
-/// AVX2), then about 67 x86-64 instructions at k = 11, 75 at 17 and 71 at 63
-/// (57, 54 and 52 with AVX2; release build).
+/// AVX2), and in the AVX2 build 732 at k = 11 (45 instructions); then about
+/// 67 x86-64 instructions at k = 11, 75 at 17 and 71 at 63 (54 and 52 at 17
+/// and 63 with AVX2; release build).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &FrameRef<'_>,
@@ -162,6 +177,9 @@ fn run<const L: usize, H: histogram::Build>(
         5 if NETWORKS => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
         7 if NETWORKS => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
         9 if NETWORKS => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
+        // AVX2 only: 45.0 instead of the histogram's 57.0 instructions per
+        // pixel, 0.74 times the time; with SSE2 110.1 against 67.0 (release build).
+        11 if L == 32 => network::shared::<11, 22, 5, network11::Median11>(src, dst, scratch),
         _ => H::median(src, dst, k, scratch),
     }
 }

@@ -1,4 +1,4 @@
-//! Sorting-network medians for k = 3 to 9.
+//! Sorting-network medians for k = 3 to 9 (and 11 in the AVX2 build).
 //!
 //! Per output row, each window column is sorted once into `k` rank rows
 //! (`ranks[i][x]` is the i-th smallest of column x), padded by `k / 2`
@@ -25,7 +25,7 @@ pub(super) const fn scratch_len(width: usize, k: usize) -> usize {
     }
 }
 
-/// Bytes the k = 5 to 9 networks use from the aligned start of their
+/// Bytes the k = 5 to 11 networks use from the aligned start of their
 /// scratch: the ring's k even and k odd source rows, k even and k odd rank
 /// rows, the padded entering row (two halves), 2k pair rows and the two
 /// output halves.
@@ -38,7 +38,7 @@ const fn half_len(width: usize, k: usize) -> usize {
     pairs_len(windows_len(width), k / 2) + super::MAX_LANES
 }
 
-/// Window pairs the k = 5 to 9 networks compute per row: every pair of the
+/// Window pairs the k = 5 to 11 networks compute per row: every pair of the
 /// row, and more up to a whole number of vectors, so that no loop but the
 /// column sort ends in a scalar tail (at 640 pixels wide that took 0.80 to
 /// 0.84 times the time at k = 5, 0.83 to 0.89 at k = 7 and 0.91 at k = 9,
@@ -251,8 +251,9 @@ pub(super) trait Networks<const K: usize, const M: usize, const H: usize> {
 /// `N` rows of bytes.
 type Rows<'a, const N: usize> = [&'a mut [u8]; N];
 
-/// K×K median (K = 5, 7, 9) from shared-column networks: per pixel 41, 126 and
-/// 317 min/max ops after a column sort of 18, 32 and 52.
+/// K×K median (K = 5, 7, 9, and 11 in the AVX2 build) from shared-column
+/// networks: per pixel 41, 126, 317 and 658 min/max ops after a column sort of
+/// 18, 32, 52 and 74.
 ///
 /// Each source row is padded and split into its even and odd columns once, as
 /// it enters the window (a ring of K rows), and the even and the odd columns
