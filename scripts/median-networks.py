@@ -279,10 +279,12 @@ def span(start, end):
     return f"{start or ''}..n{f' + {end}' if end else ''}"
 
 
-def rows_fn(name, groups, lines, stores):
+def rows_fn(name, groups, lines, stores, whole):
     """Each group is (name, rows, mut, reads, split): row i of group g is
     read at index l + j for each offset j in `reads`, as `g{j}_i[l]` from a
-    slice per offset if `split`, else as `g_i[l + j - reads[0]]` from one."""
+    slice per offset if `split`, else as `g_i[l + j - reads[0]]` from one.
+    If `whole`, the loop's length is cut to a whole number of vectors (the
+    driver's lengths are), so that the compiler emits no remainder loop."""
     params = ["n: usize"]
     for g, count, mut, _, _ in groups:
         params += [f"{g}_{i}: {rust_type(mut)}" for i in range(count)]
@@ -291,6 +293,8 @@ def rows_fn(name, groups, lines, stores):
     print("#[inline(always)]")
     print("#[allow(clippy::too_many_arguments)]")
     print(f"fn {name}_rows({', '.join(params)}) {{")
+    if whole:
+        print("    let n = n - n % super::MAX_LANES;")
     for g, count, mut, reads, split in groups:
         for i in range(count):
             if mut:
@@ -307,12 +311,12 @@ def rows_fn(name, groups, lines, stores):
     print("}")
 
 
-def emit_loop(name, doc, groups, net, out):
+def emit_loop(name, doc, groups, net, out, whole):
     """A row loop running `net` with its results stored in rows `out`."""
     ops, results = net
     lines, ref = body(ops, indexed, "t")
     wrapper(name, f"{doc} ({len(ops)} ops each).", groups)
-    rows_fn(name, groups, lines, [f"        {out}_{i}[l] = {ref(o)};" for i, o in enumerate(results)])
+    rows_fn(name, groups, lines, [f"        {out}_{i}[l] = {ref(o)};" for i, o in enumerate(results)], whole)
     print()
 
 
@@ -320,12 +324,19 @@ def emit(k, nets):
     sort, merge, middle, choose = nets
     h = (k - 1) // 2
     m = 2 * k
+    # At k = 11 (AVX2 build only) loops without a remainder took 0.93 times
+    # the time and 19 KB less code, at 45.5 instead of 45.0 instructions per
+    # pixel. At k = 5 to 9 they ran up to 5.5 % more instructions (AVX2
+    # k = 7; NEON k = 5 2.9 %) for 0.98 to 0.99 times the AVX2 time, so
+    # those keep theirs: NEON boards run at about their instruction count.
+    whole = k == 11
     emit_loop(
         "sort",
         "Sorts the rows `r` column by column into the rank rows `s`, `n` columns",
         [("r", k, False, [0], False), ("s", k, True, None, False)],
         sort,
         "s",
+        whole,
     )
     emit_loop(
         "pair",
@@ -333,6 +344,7 @@ def emit(k, nets):
         [("a", k, False, [0], False), ("b", k, False, [1], False), ("m", m, True, None, False)],
         merge,
         "m",
+        whole,
     )
     # medians: merged pair i of window pair l + j is row p_i at l + j, so
     # the H pairs of a window are one row each, read at H offsets. At k = 5
@@ -383,6 +395,7 @@ def emit(k, nets):
         groups,
         shared_lines + left + right,
         [f"        out_0[l] = {left_out};", f"        out_1[l] = {right_out};"],
+        whole,
     )
     print()
     per_two = len(merge[0]) + count

@@ -33,6 +33,7 @@ fn sort_rows(
     s_9: &mut [u8],
     s_10: &mut [u8],
 ) {
+    let n = n - n % super::MAX_LANES;
     let r_0 = &r_0[..n];
     let r_1 = &r_1[..n];
     let r_2 = &r_2[..n];
@@ -193,6 +194,7 @@ fn pair_rows(
     m_20: &mut [u8],
     m_21: &mut [u8],
 ) {
+    let n = n - n % super::MAX_LANES;
     let a_0 = &a_0[..n];
     let a_1 = &a_1[..n];
     let a_2 = &a_2[..n];
@@ -394,6 +396,7 @@ fn medians_rows(
     out_0: &mut [u8],
     out_1: &mut [u8],
 ) {
+    let n = n - n % super::MAX_LANES;
     let p_0 = &p_0[..n + 4];
     let p_1 = &p_1[..n + 4];
     let p_2 = &p_2[..n + 4];
