@@ -6,8 +6,8 @@
 //! columns: for k = 3 the median of (max of minima, median of medians, min of
 //! maxima), which is exact, run on `L` pixels at once (16, or 32 with AVX2)
 //! as fixed-size arrays that the compiler turns into vector min/max
-//! instructions, two output rows per pass; for k = 5, 7 and 9 the generated
-//! merge networks of `network5.rs` … `network9.rs`, where two neighbouring
+//! instructions, two output rows per pass; for k = 5, 7, 9 (and 11) the generated
+//! merge networks of `network5.rs` … `network11.rs`, where two neighbouring
 //! windows share the work on their k − 1 common columns, run as loops over
 //! whole rows of even and odd columns.
 //!
