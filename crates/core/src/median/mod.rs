@@ -86,9 +86,9 @@ pub const fn scratch_len(width: usize, k: usize) -> usize {
 ///
 /// Cost per pixel: about 17 byte min/max ops at k = 3 (16 without vectors),
 /// 59 at k = 5, 158 at k = 7 and 369 at k = 9 (on 16 pixels at once, 32 with
-/// AVX2), and in the AVX2 build 732 at k = 11 (45 instructions); then about
-/// 67 x86-64 instructions at k = 11, 75 at 17 and 71 at 63 (54 and 52 at 17
-/// and 63 with AVX2; release build).
+/// AVX2), and in the AVX2 build 732 at k = 11 (45.5 instructions); then, the
+/// histogram, about 67 x86-64 (SSE2) instructions at k = 11, 75 at 17 and 71
+/// at 63 (54 and 52 at 17 and 63 with AVX2; release build).
 /// `scratch` must hold [`scratch_len`]`(width, k)` bytes.
 pub fn median(
     src: &FrameRef<'_>,
@@ -177,8 +177,8 @@ fn run<const L: usize, H: histogram::Build>(
         5 if NETWORKS => network::shared::<5, 10, 2, network5::Median5>(src, dst, scratch),
         7 if NETWORKS => network::shared::<7, 14, 3, network7::Median7>(src, dst, scratch),
         9 if NETWORKS => network::shared::<9, 18, 4, network9::Median9>(src, dst, scratch),
-        // AVX2 only: 45.0 instead of the histogram's 57.0 instructions per
-        // pixel, 0.74 times the time; with SSE2 110.1 against 67.0 (release build).
+        // AVX2 only: 45.5 instead of the histogram's 57.0 instructions per
+        // pixel, 0.71 times the time; with SSE2 110.1 against 67.0 (release build).
         11 if L == 32 => network::shared::<11, 22, 5, network11::Median11>(src, dst, scratch),
         _ => H::median(src, dst, k, scratch),
     }
