@@ -9,7 +9,7 @@
 //! * k = 3: a pruned selection network on 16 pixels at a time (`network.rs`),
 //!   the window's columns sorted once per row and shared by neighbouring
 //!   pixels; without vector min/max, the same one pixel at a time with the
-//!   sorted columns in registers (`scalar3.rs`);
+//!   sorted columns in registers (`scalar3.rs`, its loop in assembly on ARM);
 //! * k = 5, 7, 9 where the CPU has vector min/max (SSE2 or NEON), and k = 11
 //!   in the AVX2 build: generated merge networks (`network5.rs` …
 //!   `network11.rs`) that share the work of two neighbouring windows on their
@@ -36,7 +36,7 @@ use crate::frame::same_size;
 use crate::{Error, FrameMut, FrameRef};
 
 /// Whether k = 3 to 9 run their vector networks, which need vector min/max:
-/// without them (ARMv7 without NEON, ARMv5TE, Cortex-M) k = 3 is 48 ARMv5TE
+/// without them (ARMv7 without NEON, ARMv5TE, Cortex-M) k = 3 is 37.4 ARMv5TE
 /// instructions per pixel one pixel at a time against the network's 67 (robot
 /// binary), and k = 5, 7 and 9 cost 222, 536 and 1 380 against the
 /// histogram's 154, 144 and 136 (`qemu-arm -cpu arm926` icount).

@@ -6,9 +6,15 @@
 //! column maxima), which is exact. Here the sorted columns slide through
 //! registers instead of going through rank rows in memory, and two
 //! neighbouring outputs share the work on their two common columns: about 16
-//! byte min/max ops per pixel, 3 loads and 1 store, and no scratch.
+//! byte min/max ops per pixel, 3 loads and 1 store, and no scratch. In ARM
+//! state (ARMv4T to ARMv7 without NEON) the loop over output pairs is
+//! assembly (`scalar3/arm.rs`): 37.4 instead of 47.7 ARMv5TE instructions
+//! per pixel (release build); Thumb (Cortex-M) runs the loop below.
 
 use crate::{FrameMut, FrameRef};
+
+#[cfg(all(target_arch = "arm", not(target_feature = "thumb-mode")))]
+mod arm;
 
 /// One sorted window column: (min, median, max), each a pixel value held in
 /// a `u32` so that ARM does not zero-extend it after every min/max.
@@ -51,6 +57,12 @@ pub(super) fn median3(src: &FrameRef<'_>, dst: &mut FrameMut<'_>) {
         let col = |x: usize| sort3(a[x], b[x], c[x]);
         // Columns x − 1 and x; column −1 is column 0 (border replicate).
         let (mut left, mut here) = (col(0), col(0));
+        #[allow(unused_mut, reason = "only the ARM loop starts further on")]
+        let mut done = 0;
+        #[cfg(all(target_arch = "arm", not(target_feature = "thumb-mode")))]
+        if let Some((n, l, h)) = arm::pairs(a, b, c, out, left, here) {
+            (done, left, here) = (n, l, h);
+        }
         // Outputs x and x + 1 (x even) from columns x − 1 to x + 2, while
         // x + 2 < w: columns x + 1 and x + 2 are the pairs of a[1..] etc.
         let pairs = out
@@ -59,8 +71,9 @@ pub(super) fn median3(src: &FrameRef<'_>, dst: &mut FrameMut<'_>) {
             .iter_mut()
             .zip(a[1..].as_chunks::<2>().0)
             .zip(b[1..].as_chunks::<2>().0)
-            .zip(c[1..].as_chunks::<2>().0);
-        let mut x = 0;
+            .zip(c[1..].as_chunks::<2>().0)
+            .skip(done);
+        let mut x = 2 * done;
         for (((o, a), b), c) in pairs {
             let (next, last) = (sort3(a[0], b[0], c[0]), sort3(a[1], b[1], c[1]));
             let lo = here.0.max(next.0);
