@@ -121,11 +121,18 @@ pub(super) fn median3<const L: usize>(
     let mut row = || rows.next().unwrap_or_default();
     let [l1, m1, h1, l2, m2, h2] = [row(), row(), row(), row(), row(), row()];
     for y in (0..src.height()).step_by(2) {
-        let [a, b, c, d] = [-1, 0, 1, 2].map(|dy| &src.row_clamped(y as isize + dy)[..w]);
+        let y0 = y as isize;
         sort_columns(
-            [a, b, c, d],
-            [&mut l1[1..=w], &mut m1[1..=w], &mut h1[1..=w]],
-            [&mut l2[1..=w], &mut m2[1..=w], &mut h2[1..=w]],
+            &src.row_clamped(y0 - 1)[..w],
+            &src.row_clamped(y0)[..w],
+            &src.row_clamped(y0 + 1)[..w],
+            &src.row_clamped(y0 + 2)[..w],
+            &mut l1[1..=w],
+            &mut m1[1..=w],
+            &mut h1[1..=w],
+            &mut l2[1..=w],
+            &mut m2[1..=w],
+            &mut h2[1..=w],
         );
         for row in [&mut *l1, m1, h1, l2, m2, h2] {
             pad(row, w, 1);
@@ -140,13 +147,25 @@ pub(super) fn median3<const L: usize>(
 
 /// Sorts the columns of rows `a`, `b`, `c` into `one` (minima, medians,
 /// maxima) and those of `b`, `c`, `d` into `two`, sharing the sort of `b`
-/// and `c`. Its own function so that its ten rows are `noalias` arguments:
-/// inlined into one body, LLVM could vectorise the loop only after checking
-/// every pair of them for overlap at run time, which it does not do for so many.
+/// and `c`. Its own function, the ten rows separate arguments, so that they
+/// are `noalias`: passed as arrays of slices (references inside an array
+/// are not), LLVM checked every pair of them for overlap at run time before
+/// its vector loop, on every row pair (AVX2 1.37 instead of 1.28 instructions
+/// per pixel for the whole median, release build).
 #[inline(always)]
-fn sort_columns([a, b, c, d]: [&[u8]; 4], one: [&mut [u8]; 3], two: [&mut [u8]; 3]) {
-    let [l1, m1, h1] = one;
-    let [l2, m2, h2] = two;
+#[allow(clippy::too_many_arguments)]
+fn sort_columns(
+    a: &[u8],
+    b: &[u8],
+    c: &[u8],
+    d: &[u8],
+    l1: &mut [u8],
+    m1: &mut [u8],
+    h1: &mut [u8],
+    l2: &mut [u8],
+    m2: &mut [u8],
+    h2: &mut [u8],
+) {
     let n = [a, b, c, d, l1, m1, h1, l2, m2, h2]
         .map(|row| row.len())
         .into_iter()
