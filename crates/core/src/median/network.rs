@@ -192,8 +192,13 @@ fn sort_columns(
 }
 
 /// One output row of the 3×3 median from the padded rank rows of its
-/// columns (minima, medians and maxima).
-#[inline(always)]
+/// columns (minima, medians and maxima). Its own function on 32-bit ARM:
+/// inlined, the robot binary's loop reloaded its taps' pointers from the
+/// stack (NEON: 43 instructions per 16 pixels against release's 38, and
+/// the whole median 4.26 against 3.98 per pixel); as a call, 4.05 against
+/// release's 4.34.
+#[cfg_attr(target_arch = "arm", inline(never))]
+#[cfg_attr(not(target_arch = "arm"), inline(always))]
 fn select<const L: usize>([lo, mid, hi]: [&[u8]; 3], out: &mut [u8]) {
     let w = out.len();
     // Tile t of the row is the median of rank-row tiles t at offsets 0,
