@@ -13,7 +13,7 @@
 
 use crate::{FrameMut, FrameRef};
 
-#[cfg(all(target_arch = "arm", not(target_feature = "thumb-mode")))]
+#[cfg(homing_arm_state)]
 mod arm;
 
 /// One sorted window column: (min, median, max), each a pixel value held in
@@ -59,7 +59,7 @@ pub(super) fn median3(src: &FrameRef<'_>, dst: &mut FrameMut<'_>) {
         let (mut left, mut here) = (col(0), col(0));
         #[allow(unused_mut, reason = "only the ARM loop starts further on")]
         let mut done = 0;
-        #[cfg(all(target_arch = "arm", not(target_feature = "thumb-mode")))]
+        #[cfg(homing_arm_state)]
         if let Some((n, l, h)) = arm::pairs(a, b, c, out, left, here) {
             (done, left, here) = (n, l, h);
         }
