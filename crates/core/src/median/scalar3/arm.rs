@@ -55,6 +55,20 @@ macro_rules! med3 {
     };
 }
 
+/// Takes the max of `a0` and `b0` into `a0` and the min of `a2` and `b2`
+/// into `a2`: two columns' max of minima and min of maxima.
+#[rustfmt::skip]
+macro_rules! outer {
+    ($a0:literal, $a2:literal, $b0:literal, $b2:literal) => {
+        concat!(
+            "cmp ", $a0, ", ", $b0, "\n",
+            "movcc ", $a0, ", ", $b0, "\n",
+            "cmp ", $a2, ", ", $b2, "\n",
+            "movhi ", $a2, ", ", $b2, "\n",
+        )
+    };
+}
+
 /// One pair of outputs from the sorted columns left (`l`) and here (`h`):
 /// sorts the next column into `n` and the last into `l`'s registers, so that
 /// the next pair's left is `n` and its here is `l`. `lr` holds the max of
@@ -68,19 +82,13 @@ macro_rules! pair {
             load_sorted!($n0, $n1, $n2),
             // Shared by both outputs: max of minima, min of maxima, min and
             // max of medians of the two middle columns (into h, and lr).
-            "cmp ", $h0, ", ", $n0, "\n",
-            "movcc ", $h0, ", ", $n0, "\n",
-            "cmp ", $h2, ", ", $n2, "\n",
-            "movhi ", $h2, ", ", $n2, "\n",
+            outer!($h0, $h2, $n0, $n2),
             "cmp ", $h1, ", ", $n1, "\n",
             "movhi lr, ", $h1, "\n",
             "movls lr, ", $n1, "\n",
             "movhi ", $h1, ", ", $n1, "\n",
             // The first output, with the left column (into l).
-            "cmp ", $l0, ", ", $h0, "\n",
-            "movcc ", $l0, ", ", $h0, "\n",
-            "cmp ", $l2, ", ", $h2, "\n",
-            "movhi ", $l2, ", ", $h2, "\n",
+            outer!($l0, $l2, $h0, $h2),
             "cmp ", $l1, ", lr\n",
             "movhi ", $l1, ", lr\n",
             "cmp ", $l1, ", ", $h1, "\n",
@@ -88,10 +96,7 @@ macro_rules! pair {
             med3!($l0, $l1, $l2),
             // The second output, with the last column (into h, and lr).
             load_sorted!($l0, $l1, $l2),
-            "cmp ", $h0, ", ", $l0, "\n",
-            "movcc ", $h0, ", ", $l0, "\n",
-            "cmp ", $h2, ", ", $l2, "\n",
-            "movhi ", $h2, ", ", $l2, "\n",
+            outer!($h0, $h2, $l0, $l2),
             "cmp lr, ", $l1, "\n",
             "movhi lr, ", $l1, "\n",
             "cmp ", $h1, ", lr\n",
